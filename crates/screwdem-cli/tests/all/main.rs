@@ -1,0 +1,11 @@
+//! The one integration-test binary (one link on 2 cores): physics against closed forms,
+//! conservation laws and brute-force oracles, and the command line end to end.
+
+mod common;
+mod conservation;
+mod hertz;
+mod impact;
+mod neighbours;
+mod oblique;
+mod pour;
+mod tangential;

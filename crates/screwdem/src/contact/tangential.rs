@@ -1,0 +1,200 @@
+//! Tangential (friction) force models.
+//!
+//! Each model receives the tangential slip increment Δs = v_t·Δt (m) of body i relative to body j
+//! at the contact point, already lying in the current tangent plane, and returns the tangential
+//! force on body i (N), which opposes the accumulated slip.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Per-contact tangential history.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TangentialHistory {
+    /// Walton: the tangential spring force S (N), the force on body i being −S.
+    /// Linear/Mindlin history: the accumulated tangential displacement ξ (m).
+    pub vector: DVec3,
+    /// Walton: turning-point force T* (N), signed along the current direction of `vector`.
+    pub turning_point: f64,
+    /// Walton: normal force at the previous step (N).
+    pub normal_force_old: f64,
+    /// Walton: whether |S| was growing at the previous step.
+    pub loading: bool,
+}
+
+/// How the stiffness of a history spring is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum SpringStiffness {
+    /// Constant k_t (N/m).
+    Constant { kt: f64 },
+    /// Mindlin no-slip stiffness k_t = 8·G*·a with a = √(R*·α); `effective_shear_modulus` is G*
+    /// (Pa), 1/G* = 2(2−ν₁)(1+ν₁)/E₁ + 2(2−ν₂)(1+ν₂)/E₂.
+    Mindlin { effective_shear_modulus: f64 },
+}
+
+/// How a history spring is damped.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum SpringDamping {
+    /// F_d = −m*·γ_t·v_t with γ_t in 1/s (LAMMPS `gammat`).
+    Mass { gamma: f64 },
+    /// F_d = −γ·v_t with γ = −2·√(5/6)·β·√(k_t·m*), β from the restitution (EDEM/LIGGGHTS).
+    Restitution { beta: f64 },
+}
+
+/// A tangential force law.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum TangentialModel {
+    /// No tangential force (frictionless).
+    None,
+    /// Walton's incremental-slip model (Walton & Braun 1986; Walton 1993), the tangential
+    /// analogue of Mindlin–Deresiewicz in the Thornton–Yin form:
+    /// k_t = k_t0·(1 − (|S| − T*)/(μN − T*))^{1/3} while |S| grows,
+    /// k_t = k_t0·(1 − (T* − |S|)/(μN + T*))^{1/3} while it falls, T* set to |S| at each
+    /// reversal; S += k_t·Δs_∥ + k_t0·Δs_⊥; |S| ≤ μN. Under monotonic loading from rest,
+    /// S(s) = μN·[1 − (1 − 2·k_t0·s/(3μN))^{3/2}], gross slip at s = 1.5·μN/k_t0.
+    Walton { kt0: f64, friction: f64 },
+    /// A history spring with Coulomb cap (LAMMPS/LIGGGHTS `tangential_history`):
+    /// ξ += Δs, F_t = −(k_t·ξ + damping), |F_t| ≤ μ·N (ξ rescaled to match when sliding).
+    History { stiffness: SpringStiffness, damping: SpringDamping, friction: f64 },
+}
+
+/// Inputs of a tangential evaluation beyond the history.
+#[derive(Clone, Copy, Debug)]
+pub struct TangentialInput {
+    /// Slip increment Δs = v_t·Δt in the tangent plane (m).
+    pub slip: DVec3,
+    /// Tangential relative velocity v_t (m/s).
+    pub velocity: DVec3,
+    /// Normal force N (N).
+    pub normal_force: f64,
+    /// Overlap α (m).
+    pub overlap: f64,
+    /// Reduced mass m* (kg).
+    pub m_eff: f64,
+    /// Reduced radius R* (m).
+    pub r_eff: f64,
+}
+
+impl TangentialModel {
+    /// Friction coefficient μ.
+    pub fn friction(&self) -> f64 {
+        match *self {
+            TangentialModel::None => 0.0,
+            TangentialModel::Walton { friction, .. } | TangentialModel::History { friction, .. } => {
+                friction
+            }
+        }
+    }
+
+    /// Largest tangential stiffness (N/m) at overlap `overlap`, for time-step limits.
+    pub fn max_stiffness(&self, overlap: f64, r_eff: f64) -> f64 {
+        match *self {
+            TangentialModel::None => 0.0,
+            TangentialModel::Walton { kt0, .. } => kt0,
+            TangentialModel::History { stiffness, .. } => stiffness.at(overlap, r_eff),
+        }
+    }
+
+    /// Tangential force on body i (N). `h.vector` must already lie in the tangent plane.
+    #[inline]
+    pub fn force(&self, h: &mut TangentialHistory, input: &TangentialInput) -> DVec3 {
+        match *self {
+            TangentialModel::None => DVec3::ZERO,
+            TangentialModel::Walton { kt0, friction } => {
+                -walton_spring(kt0, friction, input.normal_force, input.slip, h)
+            }
+            TangentialModel::History { stiffness, damping, friction } => {
+                let kt = stiffness.at(input.overlap, input.r_eff);
+                h.vector += input.slip;
+                let damping_force = match damping {
+                    SpringDamping::Mass { gamma } => input.m_eff * gamma * input.velocity,
+                    SpringDamping::Restitution { beta } => {
+                        -2.0 * (5.0f64 / 6.0).sqrt() * beta * (kt * input.m_eff).sqrt() * input.velocity
+                    }
+                };
+                let mut f = -(kt * h.vector + damping_force);
+                let cap = friction * input.normal_force.max(0.0);
+                let magnitude = f.length();
+                if magnitude > cap {
+                    f = if magnitude > 0.0 { f * (cap / magnitude) } else { DVec3::ZERO };
+                    h.vector = if kt > 0.0 { -(f + damping_force) / kt } else { DVec3::ZERO };
+                }
+                f
+            }
+        }
+    }
+}
+
+impl SpringStiffness {
+    /// k_t (N/m) at overlap α.
+    #[inline]
+    pub fn at(&self, overlap: f64, r_eff: f64) -> f64 {
+        match *self {
+            SpringStiffness::Constant { kt } => kt,
+            SpringStiffness::Mindlin { effective_shear_modulus } => {
+                8.0 * effective_shear_modulus * (r_eff * overlap.max(0.0)).sqrt()
+            }
+        }
+    }
+}
+
+/// One step of Walton's incremental-slip model; returns the updated spring force S (N).
+///
+/// Steps (SPEC §2): scale T* by N/N_old; split Δs along and across S; detect a reversal
+/// (T* ← |S|); choose k_t on the loading or unloading branch; S += k_t·Δs_∥ + k_t0·Δs_⊥;
+/// if S passed through zero its direction flips (T* negated, now loading); cap |S| ≤ μN.
+#[inline]
+fn walton_spring(kt0: f64, friction: f64, normal_force: f64, slip: DVec3, h: &mut TangentialHistory) -> DVec3 {
+    let cap = friction * normal_force;
+    if cap <= 0.0 {
+        *h = TangentialHistory { normal_force_old: normal_force.max(0.0), ..Default::default() };
+        return DVec3::ZERO;
+    }
+    if h.normal_force_old > 0.0 {
+        h.turning_point *= normal_force / h.normal_force_old;
+    }
+    h.normal_force_old = normal_force;
+
+    let magnitude = h.vector.length();
+    let direction = if magnitude > 0.0 {
+        h.vector / magnitude
+    } else {
+        let slip_length = slip.length();
+        if slip_length == 0.0 {
+            return h.vector;
+        }
+        h.turning_point = 0.0;
+        h.loading = true;
+        slip / slip_length
+    };
+    let slip_along = slip.dot(direction);
+    let slip_across = slip - slip_along * direction;
+
+    let loading = slip_along >= 0.0;
+    if loading != h.loading {
+        h.turning_point = magnitude;
+        h.loading = loading;
+    }
+    let t_star = h.turning_point;
+    let base = if loading {
+        let span = cap - t_star;
+        if span > 0.0 { 1.0 - (magnitude - t_star) / span } else { 0.0 }
+    } else {
+        let span = cap + t_star;
+        if span > 0.0 { 1.0 - (t_star - magnitude) / span } else { 0.0 }
+    };
+    let kt = kt0 * base.clamp(0.0, 1.0).cbrt();
+
+    let along = magnitude + kt * slip_along;
+    if along < 0.0 {
+        // The force passed through zero: it now points the other way and grows again.
+        h.turning_point = -h.turning_point;
+        h.loading = true;
+    }
+    let mut spring = along * direction + kt0 * slip_across;
+    let new_magnitude = spring.length();
+    if new_magnitude > cap {
+        spring *= cap / new_magnitude;
+    }
+    h.vector = spring;
+    spring
+}

@@ -1,0 +1,80 @@
+//! The simulation box: optional bounds, and periodic boundaries along any axis.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Box bounds and periodicity. Along a periodic axis a particle leaving through one face
+/// re-enters through the opposite one and interacts across it (minimum-image convention).
+/// Along a bounded, non-periodic axis a particle whose centre leaves the box has escaped.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Domain {
+    /// Lower corner (m), or `None` for an unbounded domain.
+    pub bounds: Option<(DVec3, DVec3)>,
+    /// Periodic axes (x, y, z); a periodic axis needs bounds.
+    pub periodic: [bool; 3],
+}
+
+impl Default for Domain {
+    fn default() -> Self {
+        Self { bounds: None, periodic: [false; 3] }
+    }
+}
+
+impl Domain {
+    /// True when some axis is periodic.
+    pub fn any_periodic(&self) -> bool {
+        self.periodic.iter().any(|&p| p)
+    }
+
+    /// Box edge lengths (m); zero for an unbounded domain.
+    pub fn lengths(&self) -> DVec3 {
+        self.bounds.map_or(DVec3::ZERO, |(lo, hi)| hi - lo)
+    }
+
+    /// The separation vector `d` reduced to its nearest periodic image.
+    /// Valid for |d| below half a box length plus the box length along each periodic axis.
+    #[inline]
+    pub fn minimum_image(&self, mut d: DVec3) -> DVec3 {
+        if let Some((lo, hi)) = self.bounds {
+            let len = hi - lo;
+            for axis in 0..3 {
+                if self.periodic[axis] {
+                    let l = len[axis];
+                    if d[axis] > 0.5 * l {
+                        d[axis] -= l;
+                    } else if d[axis] < -0.5 * l {
+                        d[axis] += l;
+                    }
+                }
+            }
+        }
+        d
+    }
+
+    /// Maps a position into the box along the periodic axes.
+    #[inline]
+    pub fn wrap(&self, mut p: DVec3) -> DVec3 {
+        if let Some((lo, hi)) = self.bounds {
+            let len = hi - lo;
+            for axis in 0..3 {
+                if self.periodic[axis] {
+                    let shifted = (p[axis] - lo[axis]).rem_euclid(len[axis]);
+                    // rem_euclid may round up to exactly len.
+                    p[axis] = lo[axis] + if shifted >= len[axis] { 0.0 } else { shifted };
+                }
+            }
+        }
+        p
+    }
+
+    /// True when a centre at `p` lies outside the bounds along a non-periodic axis.
+    #[inline]
+    pub fn escaped(&self, p: DVec3) -> bool {
+        match self.bounds {
+            Some((lo, hi)) => {
+                (0..3).any(|a| !self.periodic[a] && (p[a] < lo[a] || p[a] > hi[a])) || !p.is_finite()
+            }
+            None => !p.is_finite(),
+        }
+    }
+}

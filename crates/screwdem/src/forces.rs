@@ -1,0 +1,134 @@
+//! Force kernels: every pair and every particle–wall entry is evaluated independently (in
+//! parallel) into its own output slot; particles then gather their slots in a fixed order, so
+//! results are bit-identical whatever the thread count.
+
+use crate::contact::{ContactHistory, ContactPoint, LawTable};
+use crate::domain::Domain;
+use crate::interactions::{FeatureSlot, NO_FEATURE, PairContacts, PairOutput, WallContacts, WallOutput};
+use crate::particles::Particles;
+use crate::walls::{Wall, WallPose};
+use rayon::prelude::*;
+
+/// Reduced mass m* = m_i·m_j/(m_i + m_j); a frozen partner counts as infinitely heavy.
+#[inline]
+fn reduced_mass(p: &Particles, i: usize, j: usize) -> f64 {
+    match (p.frozen[i], p.frozen[j]) {
+        (false, false) => p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+        (true, false) => p.mass[j],
+        (false, true) => p.mass[i],
+        (true, true) => p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+    }
+}
+
+/// Evaluates all candidate pairs into `pairs.output`, updating histories.
+///
+/// Overlap α = R_i + R_j − |d|, normal n = d/|d| with d the minimum-image x_i − x_j. The contact
+/// point lies at mid-overlap, at lever arms l_i = R_i − α/2 and l_j = R_j − α/2 (l_i + l_j = |d|,
+/// so angular momentum is conserved exactly). Relative velocity at the contact:
+/// v = v_i − v_j − (l_i·ω_i + l_j·ω_j) × n. Torques: τ_i = −l_i·n × F, τ_j = −l_j·n × F.
+pub fn pair_forces(pairs: &mut PairContacts, p: &Particles, laws: &LawTable, domain: &Domain, dt: f64) {
+    let PairContacts { i, j, history, touching, output, .. } = pairs;
+    i.par_iter()
+        .zip(j.par_iter())
+        .zip(history.par_iter_mut())
+        .zip(touching.par_iter_mut())
+        .zip(output.par_iter_mut())
+        .with_min_len(256)
+        .for_each(|((((&a, &b), hist), touch), out)| {
+            let (a, b) = (a as usize, b as usize);
+            let d = domain.minimum_image(p.position[a] - p.position[b]);
+            let radius_sum = p.radius[a] + p.radius[b];
+            let dist_sq = d.length_squared();
+            if dist_sq >= radius_sum * radius_sum {
+                if *touch {
+                    *hist = ContactHistory::default();
+                    *touch = false;
+                }
+                *out = PairOutput::default();
+                return;
+            }
+            *touch = true;
+            let dist = dist_sq.sqrt();
+            let n = d / dist;
+            let overlap = radius_sum - dist;
+            let lever_a = p.radius[a] - 0.5 * overlap;
+            let lever_b = p.radius[b] - 0.5 * overlap;
+            let relative_velocity = p.velocity[a] - p.velocity[b]
+                - (lever_a * p.angular_velocity[a] + lever_b * p.angular_velocity[b]).cross(n);
+            let contact = ContactPoint {
+                normal: n,
+                overlap,
+                relative_velocity,
+                m_eff: reduced_mass(p, a, b),
+                r_eff: p.radius[a] * p.radius[b] / radius_sum,
+            };
+            let law = laws.law(p.material[a], p.material[b]);
+            let f = law.evaluate(&contact, hist, dt);
+            let n_cross_ft = n.cross(f.tangential);
+            *out = PairOutput { force: f.total(n), torque_i: -lever_a * n_cross_ft, torque_j: -lever_b * n_cross_ft };
+        });
+}
+
+/// Evaluates all particle–wall entries into `contacts.output`, updating feature histories.
+///
+/// For each feature the wall reports with signed distance δ < R: α = R − δ, lever l = R − α/2,
+/// contact point x_c = x − l·n, relative velocity v − l·ω × n − v_wall(x_c). History slots follow
+/// features: a feature no longer touching frees its slot.
+pub fn wall_forces(contacts: &mut WallContacts, p: &Particles, walls: &[Wall], poses: &[WallPose], laws: &LawTable, dt: f64) {
+    let WallContacts { particle, wall, slots, output, .. } = contacts;
+    particle
+        .par_iter()
+        .zip(wall.par_iter())
+        .zip(slots.par_iter_mut())
+        .zip(output.par_iter_mut())
+        .with_min_len(128)
+        .for_each(|(((&s, &w), slots), out)| {
+            let s = s as usize;
+            let wall = &walls[w as usize];
+            let pose = &poses[w as usize];
+            *out = WallOutput::default();
+            if !pose.active {
+                *slots = [FeatureSlot::default(); crate::walls::MAX_FEATURES];
+                return;
+            }
+            let mut seen = [NO_FEATURE; crate::walls::MAX_FEATURES];
+            let mut seen_len = 0;
+            let radius = p.radius[s];
+            let x = p.position[s];
+            let law = laws.law(p.material[s], wall.material);
+            wall.contacts_at(pose, x, radius, 0.0, |c| {
+                seen[seen_len] = c.feature;
+                seen_len += 1;
+                let slot_index = slots
+                    .iter()
+                    .position(|sl| sl.feature == c.feature)
+                    .or_else(|| slots.iter().position(|sl| sl.feature == NO_FEATURE));
+                let Some(slot_index) = slot_index else { return };
+                let slot = &mut slots[slot_index];
+                slot.feature = c.feature;
+                let n = c.normal;
+                let lever = radius - 0.5 * c.overlap;
+                let point = x - lever * n;
+                let wall_velocity = pose.velocity_at(point);
+                let relative_velocity = p.velocity[s] - lever * p.angular_velocity[s].cross(n) - wall_velocity;
+                let contact = ContactPoint {
+                    normal: n,
+                    overlap: c.overlap,
+                    relative_velocity,
+                    m_eff: p.mass[s],
+                    r_eff: radius,
+                };
+                let f = law.evaluate(&contact, &mut slot.history, dt);
+                let force = f.total(n);
+                out.force += force;
+                out.torque += -lever * n.cross(f.tangential);
+                out.wall_torque += (point - pose.origin()).cross(-force);
+                out.touching += 1;
+            });
+            for slot in slots.iter_mut() {
+                if slot.feature != NO_FEATURE && !seen[..seen_len].contains(&slot.feature) {
+                    *slot = FeatureSlot::default();
+                }
+            }
+        });
+}

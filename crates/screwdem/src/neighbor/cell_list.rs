@@ -1,0 +1,194 @@
+//! Linked-cell search with cells at least as wide as the largest pair cutoff 2·R_max + skin.
+//!
+//! Polydisperse beds are handled by sizing cells for the largest pair; for the size ratios of
+//! pellet feeds (≤ 3) that costs little. Cells wider than needed keep the 27-cell stencil exact.
+
+use crate::domain::Domain;
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// A uniform grid of cells covering the particles (or the periodic box).
+#[derive(Clone, Debug, Default)]
+pub struct CellGrid {
+    origin: DVec3,
+    cell_size: DVec3,
+    dims: [usize; 3],
+    periodic: [bool; 3],
+    /// Particles sorted by cell: `order[cell_start[c]..cell_start[c + 1]]` are in cell c.
+    pub cell_start: Vec<u32>,
+    /// Particle slots in cell order.
+    pub order: Vec<u32>,
+    /// Cell index of each particle slot.
+    pub cell_of: Vec<u32>,
+}
+
+/// Cells per particle above which the grid is coarsened (sparse systems).
+const MAX_CELLS_PER_PARTICLE: usize = 4;
+
+impl CellGrid {
+    /// Bins the particles into cells of edge ≥ `min_cell` (m).
+    pub fn build(positions: &[DVec3], min_cell: f64, domain: &Domain) -> Self {
+        let n = positions.len();
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for p in positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        if n == 0 {
+            lo = DVec3::ZERO;
+            hi = DVec3::ZERO;
+        }
+        let mut dims = [1usize; 3];
+        let mut size = DVec3::splat(min_cell);
+        let mut origin = lo;
+        for a in 0..3 {
+            if domain.periodic[a] {
+                let (blo, bhi) = domain.bounds.expect("periodic axis without bounds");
+                origin[a] = blo[a];
+                let len = bhi[a] - blo[a];
+                dims[a] = ((len / min_cell).floor() as usize).max(1);
+                size[a] = len / dims[a] as f64;
+            } else {
+                let span = (hi[a] - lo[a]).max(0.0);
+                dims[a] = ((span / min_cell).floor() as usize + 1).max(1);
+            }
+        }
+        // Coarsen sparse grids (a few particles spread over a huge box).
+        let limit = (MAX_CELLS_PER_PARTICLE * n).max(27);
+        while dims.iter().product::<usize>() > limit {
+            let a = (0..3).filter(|&a| dims[a] > 1).max_by_key(|&a| dims[a]).unwrap_or(0);
+            let len = size[a] * dims[a] as f64;
+            dims[a] = dims[a].div_ceil(2);
+            size[a] = if domain.periodic[a] { len / dims[a] as f64 } else { size[a] * 2.0 };
+        }
+        let periodic = domain.periodic;
+        let mut grid = Self {
+            origin,
+            cell_size: size,
+            dims,
+            periodic,
+            cell_start: Vec::new(),
+            order: Vec::new(),
+            cell_of: Vec::new(),
+        };
+        grid.cell_of = positions.par_iter().map(|p| grid.cell_index(*p) as u32).collect();
+        let cells = dims.iter().product::<usize>();
+        let mut counts = vec![0u32; cells + 1];
+        for &c in &grid.cell_of {
+            counts[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            counts[c + 1] += counts[c];
+        }
+        let mut fill = counts.clone();
+        let mut order = vec![0u32; n];
+        for (slot, &c) in grid.cell_of.iter().enumerate() {
+            order[fill[c as usize] as usize] = slot as u32;
+            fill[c as usize] += 1;
+        }
+        grid.cell_start = counts;
+        grid.order = order;
+        grid
+    }
+
+    fn coords(&self, p: DVec3) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for a in 0..3 {
+            let k = ((p[a] - self.origin[a]) / self.cell_size[a]).floor();
+            let k = if self.periodic[a] { k.rem_euclid(self.dims[a] as f64) } else { k };
+            c[a] = (k.max(0.0) as usize).min(self.dims[a] - 1);
+        }
+        c
+    }
+
+    fn cell_index(&self, p: DVec3) -> usize {
+        let c = self.coords(p);
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    /// The distinct cells of the 3×3×3 block around cell `cell` (wrapping along periodic axes).
+    fn stencil(&self, cell: usize, out: &mut Vec<usize>) {
+        out.clear();
+        let x = cell % self.dims[0];
+        let y = (cell / self.dims[0]) % self.dims[1];
+        let z = cell / (self.dims[0] * self.dims[1]);
+        let wrap = |v: isize, a: usize| -> Option<usize> {
+            let n = self.dims[a] as isize;
+            if self.periodic[a] {
+                Some(v.rem_euclid(n) as usize)
+            } else if (0..n).contains(&v) {
+                Some(v as usize)
+            } else {
+                None
+            }
+        };
+        for dz in -1..=1 {
+            let Some(cz) = wrap(z as isize + dz, 2) else { continue };
+            for dy in -1..=1 {
+                let Some(cy) = wrap(y as isize + dy, 1) else { continue };
+                for dx in -1..=1 {
+                    let Some(cx) = wrap(x as isize + dx, 0) else { continue };
+                    let c = (cz * self.dims[1] + cy) * self.dims[0] + cx;
+                    if !out.contains(&c) {
+                        out.push(c);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Updates the grid after the particles were permuted by [`CellGrid::order`]: slot k now
+    /// holds the particle that was in slot `order[k]`, so the cells list slots in order.
+    pub fn follow_permutation(&mut self) {
+        self.cell_of = self.order.iter().map(|&k| self.cell_of[k as usize]).collect();
+        self.order = (0..self.order.len() as u32).collect();
+    }
+
+    /// Number of cells along each axis.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+}
+
+/// Candidate pairs (i < j) with centre distance below R_i + R_j + skin, grouped by i in
+/// ascending order. Deterministic for any thread count.
+pub fn cell_list_pairs(positions: &[DVec3], radii: &[f64], skin: f64, domain: &Domain) -> Vec<(u32, u32)> {
+    let r_max = radii.iter().copied().fold(0.0, f64::max);
+    let grid = CellGrid::build(positions, 2.0 * r_max + skin, domain);
+    pairs_from_grid(&grid, positions, radii, skin, domain)
+}
+
+/// Candidate pairs from an already built grid.
+pub fn pairs_from_grid(grid: &CellGrid, positions: &[DVec3], radii: &[f64], skin: f64, domain: &Domain) -> Vec<(u32, u32)> {
+    const CHUNK: usize = 1024;
+    let n = positions.len();
+    let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|chunk| {
+            let mut local = Vec::new();
+            let mut stencil = Vec::with_capacity(27);
+            let mut found = Vec::new();
+            for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
+                grid.stencil(grid.cell_of[i] as usize, &mut stencil);
+                found.clear();
+                for &c in &stencil {
+                    let members = &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
+                    for &j in members {
+                        if (j as usize) <= i {
+                            continue;
+                        }
+                        let cutoff = radii[i] + radii[j as usize] + skin;
+                        let d = domain.minimum_image(positions[i] - positions[j as usize]);
+                        if d.length_squared() < cutoff * cutoff {
+                            found.push(j);
+                        }
+                    }
+                }
+                found.sort_unstable();
+                local.extend(found.iter().map(|&j| (i as u32, j)));
+            }
+            local
+        })
+        .collect();
+    chunks.concat()
+}

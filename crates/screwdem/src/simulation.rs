@@ -1,0 +1,441 @@
+//! The simulation: saved state, rebuildable workspace, and the time-step pipeline.
+//!
+//! One step, in order (each stage timed in [`StageTimers`]):
+//! 1. **neighbours**: when the list is stale (some particle moved more than skin/2, or moved
+//!    plus a wall surface swept more than a skin, or a wall switched on or off, or particles were
+//!    added or removed), rebuild it: remove flagged particles, wrap periodic positions, re-sort
+//!    particles by cell, list candidate pairs and particle–wall entries, carry histories over.
+//! 2. **pair forces** and 3. **wall forces**, each into its own output slots;
+//! 4. **integrate**: every particle gathers its slots in a fixed order, adds gravity, and takes a
+//!    leapfrog step: v(t+Δt/2) = v(t−Δt/2) + F(t)/m·Δt, x(t+Δt) = x(t) + v(t+Δt/2)·Δt, and the
+//!    same for ω with torque over I;
+//! 5. **bookkeeping**: advance time, flag particles in sinks or outside the domain, check for
+//!    non-finite values.
+
+use crate::contact::LawTable;
+use crate::domain::Domain;
+use crate::forces::{pair_forces, wall_forces};
+use crate::interactions::{PairContacts, SavedPair, SavedWallContact, WallContacts};
+use crate::neighbor::{CellGrid, cell_list::pairs_from_grid};
+use crate::particles::{NewParticle, ParticleId, Particles};
+use crate::region::Region;
+use crate::timers::{Stage, StageTimers};
+use crate::walls::{Wall, WallPose};
+use glam::DVec3;
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Global numerical settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    /// Time step Δt (s).
+    pub dt: f64,
+    /// Gravitational acceleration (m/s²).
+    pub gravity: DVec3,
+    /// Verlet skin (m): pairs closer than R_i + R_j + skin are listed.
+    pub skin: f64,
+    pub domain: Domain,
+    /// Re-sort particles by cell every this many rebuilds (0 = never).
+    pub resort_every: u32,
+}
+
+/// A region whose particles are removed and counted (an outlet).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sink {
+    pub name: String,
+    pub region: Region,
+}
+
+/// Particle counts for the mass balance: inserted = in system + removed by sinks + lost.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Counts {
+    pub inserted: u64,
+    /// Particles removed by each sink, in sink order.
+    pub removed: Vec<u64>,
+    /// Particles whose centre left the domain (escaped): a correct run has none.
+    pub lost: u64,
+    /// Mass removed by each sink (kg).
+    pub removed_mass: Vec<f64>,
+}
+
+/// Total force and torque the particles exert on one wall.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WallLoad {
+    /// Force on the wall (N).
+    pub force: DVec3,
+    /// Torque on the wall about its rotation origin (world origin if static) (N·m).
+    pub torque: DVec3,
+}
+
+/// Why a simulation cannot be set up.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    #[error("time step must be positive and finite, got {0} s")]
+    BadTimeStep(f64),
+    #[error("skin must be positive and finite, got {0} m")]
+    BadSkin(f64),
+    #[error("no contact law for materials {0} and {1}")]
+    MissingLaw(u16, u16),
+    #[error("a periodic axis needs domain bounds")]
+    PeriodicWithoutBounds,
+    #[error("periodic length along axis {axis} is {length} m, but must exceed twice the largest pair cutoff ({cutoff} m)")]
+    PeriodicTooShort { axis: usize, length: f64, cutoff: f64 },
+    #[error("wall `{0}` rotates in a way that sweeps space without bound (an infinite plane turning about an axis other than its normal)")]
+    UnboundedSweep(String),
+}
+
+/// Why a step failed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StepError {
+    #[error("particle {id} has a non-finite position or velocity at t = {time} s (numerical instability: reduce the time step)")]
+    NonFinite { id: ParticleId, time: f64 },
+}
+
+/// Why a particle is about to be removed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Removal {
+    Sink(usize),
+    Escaped,
+}
+
+/// Rebuildable workspace: nothing here is saved in a checkpoint.
+#[derive(Debug, Default)]
+struct Workspace {
+    reference: Vec<DVec3>,
+    built_at: f64,
+    needs_rebuild: bool,
+    poses: Vec<WallPose>,
+    active_at_build: Vec<bool>,
+    pending_removal: Vec<(usize, Removal)>,
+    sweep_speed: f64,
+    rebuilds_since_sort: u32,
+    wall_loads: Vec<WallLoad>,
+    last_max_displacement: f64,
+}
+
+/// A running DEM simulation.
+#[derive(Debug)]
+pub struct Simulation {
+    pub settings: Settings,
+    pub laws: LawTable,
+    pub walls: Vec<Wall>,
+    pub sinks: Vec<Sink>,
+    pub particles: Particles,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    pub counts: Counts,
+    /// The run's random stream (insertion), seeded from the scenario.
+    pub rng: Pcg64,
+    pub timers: StageTimers,
+    pairs: PairContacts,
+    wall_contacts: WallContacts,
+    ws: Workspace,
+}
+
+impl Simulation {
+    /// Sets up a simulation. Every material pair that particles and walls can form needs a law.
+    pub fn new(
+        settings: Settings,
+        laws: LawTable,
+        walls: Vec<Wall>,
+        sinks: Vec<Sink>,
+        particles: Particles,
+        seed: u64,
+    ) -> Result<Self, SetupError> {
+        if !(settings.dt > 0.0 && settings.dt.is_finite()) {
+            return Err(SetupError::BadTimeStep(settings.dt));
+        }
+        if !(settings.skin > 0.0 && settings.skin.is_finite()) {
+            return Err(SetupError::BadSkin(settings.skin));
+        }
+        let n_mat = laws.materials() as u16;
+        for a in 0..n_mat {
+            for b in 0..n_mat {
+                if laws.get(a, b).is_none() {
+                    return Err(SetupError::MissingLaw(a, b));
+                }
+            }
+        }
+        if settings.domain.any_periodic() && settings.domain.bounds.is_none() {
+            return Err(SetupError::PeriodicWithoutBounds);
+        }
+        let mut sweep_speed: f64 = 0.0;
+        for w in &walls {
+            sweep_speed = sweep_speed.max(w.sweep_speed().ok_or_else(|| SetupError::UnboundedSweep(w.name.clone()))?);
+        }
+        let n_sinks = sinks.len();
+        let inserted = particles.len() as u64;
+        let sim = Self {
+            settings,
+            laws,
+            walls,
+            sinks,
+            particles,
+            time: 0.0,
+            steps: 0,
+            counts: Counts { inserted, removed: vec![0; n_sinks], lost: 0, removed_mass: vec![0.0; n_sinks] },
+            rng: Pcg64::seed_from_u64(seed),
+            timers: StageTimers::default(),
+            pairs: PairContacts::default(),
+            wall_contacts: WallContacts::default(),
+            ws: Workspace { needs_rebuild: true, sweep_speed, ..Default::default() },
+        };
+        sim.check_periodic_lengths()?;
+        Ok(sim)
+    }
+
+    fn check_periodic_lengths(&self) -> Result<(), SetupError> {
+        let r_max = self.particles.radius.iter().copied().fold(0.0, f64::max);
+        let cutoff = 2.0 * r_max + self.settings.skin;
+        let lengths = self.settings.domain.lengths();
+        for axis in 0..3 {
+            if self.settings.domain.periodic[axis] && lengths[axis] <= 2.0 * cutoff {
+                return Err(SetupError::PeriodicTooShort { axis, length: lengths[axis], cutoff });
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds a particle (takes effect at the next step); returns its id.
+    pub fn insert(&mut self, p: NewParticle) -> ParticleId {
+        self.counts.inserted += 1;
+        self.ws.needs_rebuild = true;
+        self.particles.push(p)
+    }
+
+    /// Poses of all walls at the current time.
+    pub fn wall_poses(&self) -> Vec<WallPose> {
+        self.walls.iter().map(|w| w.pose(self.time)).collect()
+    }
+
+    /// Forces and torques on each wall from the last step.
+    pub fn wall_loads(&self) -> &[WallLoad] {
+        &self.ws.wall_loads
+    }
+
+    /// Number of touching pairs and touching particle–wall feature contacts at the last step.
+    pub fn contact_counts(&self) -> (usize, usize) {
+        (self.pairs.touching_count(), self.wall_contacts.touching_count())
+    }
+
+    /// Number of candidate pairs in the neighbour list.
+    pub fn candidate_pairs(&self) -> usize {
+        self.pairs.i.len()
+    }
+
+    /// Histories of all touching pairs, keyed by particle ids (part of the saved state).
+    pub fn saved_pairs(&self) -> Vec<SavedPair> {
+        self.pairs.saved(&self.particles.id)
+    }
+
+    /// Histories of all touching wall contacts (part of the saved state).
+    pub fn saved_wall_contacts(&self) -> Vec<SavedWallContact> {
+        self.wall_contacts.saved(&self.particles.id)
+    }
+
+    /// Contact counts per particle slot at the last step: (with particles, with walls).
+    pub fn coordination(&self) -> (Vec<u32>, Vec<u32>) {
+        let n = self.particles.len();
+        let mut with_particles = vec![0u32; n];
+        for k in 0..self.pairs.i.len() {
+            if self.pairs.touching[k] {
+                with_particles[self.pairs.i[k] as usize] += 1;
+                with_particles[self.pairs.j[k] as usize] += 1;
+            }
+        }
+        let mut with_walls = vec![0u32; n];
+        for (k, o) in self.wall_contacts.output.iter().enumerate() {
+            with_walls[self.wall_contacts.particle[k] as usize] += o.touching as u32;
+        }
+        (with_particles, with_walls)
+    }
+
+    /// Advances the simulation by one time step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let mut t = Instant::now();
+        self.ws.poses = self.wall_poses();
+        let activity_changed = self.ws.poses.iter().zip(&self.ws.active_at_build).any(|(p, a)| p.active != *a);
+        if self.ws.needs_rebuild || activity_changed || self.ws.active_at_build.len() != self.walls.len() {
+            self.rebuild();
+        }
+        t = self.timers.lap(Stage::Neighbours, t);
+
+        let dt = self.settings.dt;
+        pair_forces(&mut self.pairs, &self.particles, &self.laws, &self.settings.domain, dt);
+        t = self.timers.lap(Stage::PairForces, t);
+        wall_forces(&mut self.wall_contacts, &self.particles, &self.walls, &self.ws.poses, &self.laws, dt);
+        self.sum_wall_loads();
+        t = self.timers.lap(Stage::WallForces, t);
+
+        self.gather_and_integrate();
+        t = self.timers.lap(Stage::Integrate, t);
+
+        self.steps += 1;
+        self.time = self.steps as f64 * dt;
+        let result = self.bookkeeping();
+        self.timers.lap(Stage::Bookkeeping, t);
+        result
+    }
+
+    fn sum_wall_loads(&mut self) {
+        let mut loads = vec![WallLoad::default(); self.walls.len()];
+        for (k, o) in self.wall_contacts.output.iter().enumerate() {
+            let load = &mut loads[self.wall_contacts.wall[k] as usize];
+            load.force -= o.force;
+            load.torque += o.wall_torque;
+        }
+        self.ws.wall_loads = loads;
+    }
+
+    fn gather_and_integrate(&mut self) {
+        let dt = self.settings.dt;
+        let gravity = self.settings.gravity;
+        let pairs = &self.pairs;
+        let walls = &self.wall_contacts;
+        let Particles { mass, inertia, frozen, force, torque, velocity, angular_velocity, position, .. } =
+            &mut self.particles;
+        force
+            .par_iter_mut()
+            .zip(torque.par_iter_mut())
+            .zip(velocity.par_iter_mut())
+            .zip(angular_velocity.par_iter_mut())
+            .zip(position.par_iter_mut())
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(s, ((((f, tq), v), w), x))| {
+                let (fp, tp) = pairs.gather(s);
+                let (fw, tw) = walls.gather(s);
+                *f = fp + fw + mass[s] * gravity;
+                *tq = tp + tw;
+                if frozen[s] {
+                    return;
+                }
+                *v += *f * (dt / mass[s]);
+                *x += *v * dt;
+                *w += *tq * (dt / inertia[s]);
+            });
+    }
+
+    fn bookkeeping(&mut self) -> Result<(), StepError> {
+        let p = &self.particles;
+        let domain = &self.settings.domain;
+        let sinks = &self.sinks;
+        let flagged: Vec<(usize, Removal)> = (0..p.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .filter_map(|s| {
+                let x = p.position[s];
+                if let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(x))) {
+                    Some((s, Removal::Sink(k)))
+                } else if domain.escaped(x) {
+                    Some((s, Removal::Escaped))
+                } else {
+                    None
+                }
+            })
+            .collect();
+        if let Some(s) = (0..p.len()).find(|&s| !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite())) {
+            return Err(StepError::NonFinite { id: p.id[s], time: self.time });
+        }
+        if !flagged.is_empty() {
+            self.ws.pending_removal = flagged;
+            self.ws.needs_rebuild = true;
+            return Ok(());
+        }
+        let reference = &self.ws.reference;
+        let max_disp_sq = p
+            .position
+            .par_iter()
+            .zip(reference.par_iter())
+            .with_min_len(1024)
+            .map(|(x, r)| (*x - *r).length_squared())
+            .reduce(|| 0.0, f64::max);
+        let max_disp = max_disp_sq.sqrt();
+        self.ws.last_max_displacement = max_disp;
+        let sweep = self.ws.sweep_speed * (self.time - self.ws.built_at);
+        if 2.0 * max_disp > self.settings.skin || max_disp + sweep > self.settings.skin {
+            self.ws.needs_rebuild = true;
+        }
+        Ok(())
+    }
+
+    /// Rebuilds the neighbour list (see the module docs), applying pending removals.
+    fn rebuild(&mut self) {
+        self.timers.rebuilds += 1;
+        let saved_pairs = self.pairs.saved(&self.particles.id);
+        let saved_walls = self.wall_contacts.saved(&self.particles.id);
+
+        if !self.ws.pending_removal.is_empty() {
+            let mut keep = vec![true; self.particles.len()];
+            for &(s, why) in &self.ws.pending_removal {
+                keep[s] = false;
+                match why {
+                    Removal::Sink(k) => {
+                        self.counts.removed[k] += 1;
+                        self.counts.removed_mass[k] += self.particles.mass[s];
+                    }
+                    Removal::Escaped => self.counts.lost += 1,
+                }
+            }
+            self.particles.retain_slots(&keep);
+            self.ws.pending_removal.clear();
+        }
+
+        let domain = self.settings.domain;
+        if domain.any_periodic() {
+            for x in &mut self.particles.position {
+                *x = domain.wrap(*x);
+            }
+        }
+        let skin = self.settings.skin;
+        let r_max = self.particles.radius.iter().copied().fold(0.0, f64::max);
+        let mut grid = CellGrid::build(&self.particles.position, 2.0 * r_max + skin, &domain);
+        let resort = self.settings.resort_every > 0 && {
+            self.ws.rebuilds_since_sort += 1;
+            self.ws.rebuilds_since_sort >= self.settings.resort_every
+        };
+        if resort {
+            self.ws.rebuilds_since_sort = 0;
+            self.particles.permute(&grid.order);
+            grid.follow_permutation();
+        }
+        let p = &self.particles;
+        let pairs = pairs_from_grid(&grid, &p.position, &p.radius, skin, &domain);
+        self.pairs.rebuild(&pairs, &p.id, &saved_pairs);
+
+        let poses = &self.ws.poses;
+        let walls = &self.walls;
+        const CHUNK: usize = 1024;
+        let entries: Vec<(u32, u16)> = (0..p.len().div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|chunk| {
+                let mut local = Vec::new();
+                for s in chunk * CHUNK..((chunk + 1) * CHUNK).min(p.len()) {
+                    for (w, (wall, pose)) in walls.iter().zip(poses).enumerate() {
+                        if !pose.active {
+                            continue;
+                        }
+                        let mut near = false;
+                        wall.contacts_at(pose, p.position[s], p.radius[s], skin, |_| near = true);
+                        if near {
+                            local.push((s as u32, w as u16));
+                        }
+                    }
+                }
+                local
+            })
+            .collect::<Vec<_>>()
+            .concat();
+        self.wall_contacts.rebuild(&entries, &p.id, &saved_walls);
+
+        self.ws.reference = p.position.clone();
+        self.ws.built_at = self.time;
+        self.ws.active_at_build = poses.iter().map(|p| p.active).collect();
+        self.ws.needs_rebuild = false;
+    }
+}
