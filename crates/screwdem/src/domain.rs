@@ -71,9 +71,7 @@ impl Domain {
     #[inline]
     pub fn escaped(&self, p: DVec3) -> bool {
         match self.bounds {
-            Some((lo, hi)) => {
-                (0..3).any(|a| !self.periodic[a] && (p[a] < lo[a] || p[a] > hi[a])) || !p.is_finite()
-            }
+            Some((lo, hi)) => (0..3).any(|a| !self.periodic[a] && (p[a] < lo[a] || p[a] > hi[a])) || !p.is_finite(),
             None => !p.is_finite(),
         }
     }

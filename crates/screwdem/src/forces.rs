@@ -53,7 +53,8 @@ pub fn pair_forces(pairs: &mut PairContacts, p: &Particles, laws: &LawTable, dom
             let overlap = radius_sum - dist;
             let lever_a = p.radius[a] - 0.5 * overlap;
             let lever_b = p.radius[b] - 0.5 * overlap;
-            let relative_velocity = p.velocity[a] - p.velocity[b]
+            let relative_velocity = p.velocity[a]
+                - p.velocity[b]
                 - (lever_a * p.angular_velocity[a] + lever_b * p.angular_velocity[b]).cross(n);
             let contact = ContactPoint {
                 normal: n,
@@ -74,7 +75,14 @@ pub fn pair_forces(pairs: &mut PairContacts, p: &Particles, laws: &LawTable, dom
 /// For each feature the wall reports with signed distance δ < R: α = R − δ, lever l = R − α/2,
 /// contact point x_c = x − l·n, relative velocity v − l·ω × n − v_wall(x_c). History slots follow
 /// features: a feature no longer touching frees its slot.
-pub fn wall_forces(contacts: &mut WallContacts, p: &Particles, walls: &[Wall], poses: &[WallPose], laws: &LawTable, dt: f64) {
+pub fn wall_forces(
+    contacts: &mut WallContacts,
+    p: &Particles,
+    walls: &[Wall],
+    poses: &[WallPose],
+    laws: &LawTable,
+    dt: f64,
+) {
     let WallContacts { particle, wall, slots, output, .. } = contacts;
     particle
         .par_iter()
@@ -111,13 +119,8 @@ pub fn wall_forces(contacts: &mut WallContacts, p: &Particles, walls: &[Wall], p
                 let point = x - lever * n;
                 let wall_velocity = pose.velocity_at(point);
                 let relative_velocity = p.velocity[s] - lever * p.angular_velocity[s].cross(n) - wall_velocity;
-                let contact = ContactPoint {
-                    normal: n,
-                    overlap: c.overlap,
-                    relative_velocity,
-                    m_eff: p.mass[s],
-                    r_eff: radius,
-                };
+                let contact =
+                    ContactPoint { normal: n, overlap: c.overlap, relative_velocity, m_eff: p.mass[s], r_eff: radius };
                 let f = law.evaluate(&contact, &mut slot.history, dt);
                 let force = f.total(n);
                 out.force += force;

@@ -66,7 +66,9 @@ impl SizeDistribution {
 /// Why a pour could not place its particles.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum InsertError {
-    #[error("placed only {placed} of {requested} particles without overlap after {attempts} attempts each: the region is too full; enlarge it or insert fewer")]
+    #[error(
+        "placed only {placed} of {requested} particles without overlap after {attempts} attempts each: the region is too full; enlarge it or insert fewer"
+    )]
     RegionFull { placed: usize, requested: usize, attempts: usize },
     #[error("the region is smaller than one particle of radius {radius} m")]
     RegionTooSmall { radius: f64 },

@@ -202,7 +202,9 @@ impl WallContacts {
                 let id = ids[s as usize];
                 let first = saved.partition_point(|c| (c.particle, c.wall) < (id, w));
                 let mut slots = [FeatureSlot::default(); MAX_FEATURES];
-                for (slot, c) in slots.iter_mut().zip(saved[first..].iter().take_while(|c| c.particle == id && c.wall == w)) {
+                for (slot, c) in
+                    slots.iter_mut().zip(saved[first..].iter().take_while(|c| c.particle == id && c.wall == w))
+                {
                     *slot = FeatureSlot { feature: c.feature, history: c.history };
                 }
                 slots

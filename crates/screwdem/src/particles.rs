@@ -169,11 +169,7 @@ impl Particles {
 
     /// Rotational kinetic energy Σ ½·I·ω² (J).
     pub fn rotational_kinetic_energy(&self) -> f64 {
-        self.inertia
-            .iter()
-            .zip(&self.angular_velocity)
-            .map(|(i, w)| 0.5 * i * w.length_squared())
-            .sum()
+        self.inertia.iter().zip(&self.angular_velocity).map(|(i, w)| 0.5 * i * w.length_squared()).sum()
     }
 
     /// Total linear momentum Σ m·v (kg·m/s).
@@ -185,8 +181,7 @@ impl Particles {
     pub fn angular_momentum(&self) -> DVec3 {
         (0..self.len())
             .map(|k| {
-                self.position[k].cross(self.mass[k] * self.velocity[k])
-                    + self.inertia[k] * self.angular_velocity[k]
+                self.position[k].cross(self.mass[k] * self.velocity[k]) + self.inertia[k] * self.angular_velocity[k]
             })
             .sum()
     }

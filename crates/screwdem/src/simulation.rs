@@ -81,16 +81,22 @@ pub enum SetupError {
     MissingLaw(u16, u16),
     #[error("a periodic axis needs domain bounds")]
     PeriodicWithoutBounds,
-    #[error("periodic length along axis {axis} is {length} m, but must exceed twice the largest pair cutoff ({cutoff} m)")]
+    #[error(
+        "periodic length along axis {axis} is {length} m, but must exceed twice the largest pair cutoff ({cutoff} m)"
+    )]
     PeriodicTooShort { axis: usize, length: f64, cutoff: f64 },
-    #[error("wall `{0}` rotates in a way that sweeps space without bound (an infinite plane turning about an axis other than its normal)")]
+    #[error(
+        "wall `{0}` rotates in a way that sweeps space without bound (an infinite plane turning about an axis other than its normal)"
+    )]
     UnboundedSweep(String),
 }
 
 /// Why a step failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum StepError {
-    #[error("particle {id} has a non-finite position or velocity at t = {time} s (numerical instability: reduce the time step)")]
+    #[error(
+        "particle {id} has a non-finite position or velocity at t = {time} s (numerical instability: reduce the time step)"
+    )]
     NonFinite { id: ParticleId, time: f64 },
 }
 
@@ -339,7 +345,9 @@ impl Simulation {
                 }
             })
             .collect();
-        if let Some(s) = (0..p.len()).find(|&s| !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite())) {
+        if let Some(s) = (0..p.len())
+            .find(|&s| !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite()))
+        {
             return Err(StepError::NonFinite { id: p.id[s], time: self.time });
         }
         if !flagged.is_empty() {

@@ -42,6 +42,8 @@ impl StageTimers {
 
     /// Total time over all stages.
     pub fn total(&self) -> Duration {
-        Duration::from_secs_f64(self.neighbours + self.pair_forces + self.wall_forces + self.integrate + self.bookkeeping)
+        Duration::from_secs_f64(
+            self.neighbours + self.pair_forces + self.wall_forces + self.integrate + self.bookkeeping,
+        )
     }
 }

@@ -115,9 +115,7 @@ impl ContactLaw {
     /// at the overlap reached by a head-on impact at `speed` (m/s).
     pub fn stability_limit(&self, m_eff: f64, r_eff: f64, speed: f64) -> f64 {
         let overlap = match self.normal {
-            NormalModel::Hertz { effective_modulus, .. } => {
-                hertz_max_overlap(effective_modulus, m_eff, r_eff, speed)
-            }
+            NormalModel::Hertz { effective_modulus, .. } => hertz_max_overlap(effective_modulus, m_eff, r_eff, speed),
             NormalModel::WaltonBraun { k1, .. } => speed * (m_eff / k1).sqrt(),
             NormalModel::Linear { kn, .. } => speed * (m_eff / kn).sqrt(),
         };

@@ -58,14 +58,7 @@ impl NormalModel {
     /// Walton–Braun only; updated here). `m_eff` is the reduced mass m* (kg), `r_eff` the reduced
     /// radius R* (m).
     #[inline]
-    pub fn force(
-        &self,
-        overlap: f64,
-        approach_speed: f64,
-        max_overlap: &mut f64,
-        m_eff: f64,
-        r_eff: f64,
-    ) -> f64 {
+    pub fn force(&self, overlap: f64, approach_speed: f64, max_overlap: &mut f64, m_eff: f64, r_eff: f64) -> f64 {
         match *self {
             NormalModel::WaltonBraun { k1, unloading } => {
                 if overlap > *max_overlap {
@@ -91,9 +84,7 @@ impl NormalModel {
     pub fn max_stiffness(&self, overlap: f64, r_eff: f64) -> f64 {
         match *self {
             NormalModel::WaltonBraun { k1, unloading } => unloading.k2(k1, overlap),
-            NormalModel::Hertz { effective_modulus, .. } => {
-                2.0 * effective_modulus * (r_eff * overlap).sqrt()
-            }
+            NormalModel::Hertz { effective_modulus, .. } => 2.0 * effective_modulus * (r_eff * overlap).sqrt(),
             NormalModel::Linear { kn, .. } => kn,
         }
     }

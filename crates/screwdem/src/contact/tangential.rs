@@ -79,9 +79,7 @@ impl TangentialModel {
     pub fn friction(&self) -> f64 {
         match *self {
             TangentialModel::None => 0.0,
-            TangentialModel::Walton { friction, .. } | TangentialModel::History { friction, .. } => {
-                friction
-            }
+            TangentialModel::Walton { friction, .. } | TangentialModel::History { friction, .. } => friction,
         }
     }
 

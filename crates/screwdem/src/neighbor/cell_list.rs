@@ -159,7 +159,13 @@ pub fn cell_list_pairs(positions: &[DVec3], radii: &[f64], skin: f64, domain: &D
 }
 
 /// Candidate pairs from an already built grid.
-pub fn pairs_from_grid(grid: &CellGrid, positions: &[DVec3], radii: &[f64], skin: f64, domain: &Domain) -> Vec<(u32, u32)> {
+pub fn pairs_from_grid(
+    grid: &CellGrid,
+    positions: &[DVec3],
+    radii: &[f64],
+    skin: f64,
+    domain: &Domain,
+) -> Vec<(u32, u32)> {
     const CHUNK: usize = 1024;
     let n = positions.len();
     let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))

@@ -200,20 +200,18 @@ impl Wall {
 
     /// Contacts of a sphere of radius `radius` centred at `p` (world frame) with surface
     /// features closer than `radius + margin`, in the world frame.
-    pub fn contacts_at(
-        &self,
-        pose: &WallPose,
-        p: DVec3,
-        radius: f64,
-        margin: f64,
-        mut each: impl FnMut(WorldContact),
-    ) {
+    pub fn contacts_at(&self, pose: &WallPose, p: DVec3, radius: f64, margin: f64, mut each: impl FnMut(WorldContact)) {
         let body = pose.origin + pose.to_body * (p - pose.origin);
         let mut buf = ContactBuf::default();
         self.geometry.contacts(body, radius + margin, &mut buf);
         for c in buf.iter() {
             let normal = pose.to_world * c.normal;
-            each(WorldContact { feature: c.feature, overlap: radius - c.distance, normal, point: p - c.distance * normal });
+            each(WorldContact {
+                feature: c.feature,
+                overlap: radius - c.distance,
+                normal,
+                point: p - c.distance * normal,
+            });
         }
     }
 }

@@ -40,7 +40,14 @@ pub enum RevolutionError {
 
 impl Revolution {
     /// A finite cylinder of radius `radius` between axial coordinates `start` and `end` (m).
-    pub fn cylinder(center: DVec3, axis: DVec3, radius: f64, start: f64, end: f64, side: Side) -> Result<Self, RevolutionError> {
+    pub fn cylinder(
+        center: DVec3,
+        axis: DVec3,
+        radius: f64,
+        start: f64,
+        end: f64,
+        side: Side,
+    ) -> Result<Self, RevolutionError> {
         Self::frustum(center, axis, start, radius, end, radius, side)
     }
 

@@ -1,0 +1,278 @@
+//! The `screwdem` command line.
+
+mod presets;
+
+use clap::{Parser, Subcommand};
+use screwdem_io::run::{Progress, RunError, RunOptions, run};
+use screwdem_io::scenario::{Placement, Scenario, ScenarioError, apply_overrides};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// DEM simulation of the solids conveying zone of single-screw extruders.
+#[derive(Parser)]
+#[command(name = "screwdem", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scenario (a file, a preset, or the built-in default) and write an output folder.
+    ///
+    /// Example: screwdem run scenarios/oblique-impact.toml --out runs/impact --set time.duration=0.01
+    Run {
+        /// Scenario file (TOML). Without it, `--preset` or the default preset is run.
+        scenario: Option<PathBuf>,
+        /// Run a built-in preset instead of a file (see `screwdem presets`).
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// Output folder (default: runs/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a scenario key, e.g. --set time.duration=0.5 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print only errors and the final line.
+        #[arg(long)]
+        quiet: bool,
+        /// Overwrite an existing output folder.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Validate a scenario and print its derived quantities (masses, contact durations,
+    /// stability limit, steps per contact) without running it.
+    ///
+    /// Example: screwdem check scenarios/hopper-discharge.toml --set time.dt=1e-5
+    Check {
+        /// Scenario file (TOML).
+        scenario: Option<PathBuf>,
+        /// Check a built-in preset instead of a file.
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// Override a scenario key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
+    /// List the built-in presets.
+    Presets,
+    /// Print a preset's TOML (a starting point for your own scenario).
+    ///
+    /// Example: screwdem preset hopper-discharge > my.toml
+    Preset {
+        /// Preset name (see `screwdem presets`).
+        name: String,
+    },
+}
+
+/// Exit codes: 0 success, 1 run failure, 2 bad input or usage.
+const EXIT_RUN_FAILURE: u8 = 1;
+const EXIT_BAD_INPUT: u8 = 2;
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run { scenario, preset, out, sets, threads, quiet, force } => {
+            let scenario = match load(scenario, preset, &sets) {
+                Ok(s) => s,
+                Err(code) => return code,
+            };
+            run_command(&scenario, out, threads, quiet, force)
+        }
+        Command::Check { scenario, preset, sets } => match load(scenario, preset, &sets) {
+            Ok(s) => {
+                print_check(&s);
+                ExitCode::SUCCESS
+            }
+            Err(code) => code,
+        },
+        Command::Presets => {
+            for p in presets::PRESETS {
+                println!("{:<24} {}", p.name, p.description);
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Preset { name } => match presets::find(&name) {
+            Some(p) => {
+                print!("{}", p.toml);
+                ExitCode::SUCCESS
+            }
+            None => {
+                eprintln!("error: unknown preset `{name}`; available: {}", presets::names().join(", "));
+                ExitCode::from(EXIT_BAD_INPUT)
+            }
+        },
+    }
+}
+
+/// Reads, overrides and validates the scenario; on failure prints the error and returns the
+/// exit code.
+fn load(file: Option<PathBuf>, preset: Option<String>, sets: &[String]) -> Result<Scenario, ExitCode> {
+    let (name, text) = match (file, preset) {
+        (Some(path), _) => match std::fs::read_to_string(&path) {
+            Ok(t) => (path.display().to_string(), t),
+            Err(e) => {
+                eprintln!("error: cannot read scenario {}: {e}", path.display());
+                return Err(ExitCode::from(EXIT_BAD_INPUT));
+            }
+        },
+        (None, preset) => {
+            let name = preset.unwrap_or_else(|| presets::DEFAULT.to_string());
+            match presets::find(&name) {
+                Some(p) => (format!("preset:{}", p.name), p.toml.to_string()),
+                None => {
+                    eprintln!("error: unknown preset `{name}`; available: {}", presets::names().join(", "));
+                    return Err(ExitCode::from(EXIT_BAD_INPUT));
+                }
+            }
+        }
+    };
+    let parsed = apply_overrides(&name, &text, sets).and_then(|t| Scenario::parse(&name, &t));
+    parsed.map_err(|e| {
+        report_scenario_error(&e);
+        ExitCode::from(EXIT_BAD_INPUT)
+    })
+}
+
+fn report_scenario_error(e: &ScenarioError) {
+    let report = miette::Report::new(Diagnostic::from(e.clone()))
+        .with_source_code(miette::NamedSource::new(e.file.clone(), e.source_text.clone()));
+    eprintln!("{report:?}");
+    eprintln!("error: {e}");
+}
+
+/// A scenario error as a miette diagnostic (label at the key).
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+struct Diagnostic {
+    message: String,
+    span: Option<miette::SourceSpan>,
+}
+
+impl miette::Diagnostic for Diagnostic {
+    fn labels(&self) -> Option<Box<dyn Iterator<Item = miette::LabeledSpan> + '_>> {
+        let span = self.span?;
+        Some(Box::new(std::iter::once(miette::LabeledSpan::new_with_span(Some("here".into()), span))))
+    }
+}
+
+impl From<ScenarioError> for Diagnostic {
+    fn from(e: ScenarioError) -> Self {
+        Self { message: format!("`{}`: {}", e.key, e.message), span: e.span.map(|r| (r.start, r.end - r.start).into()) }
+    }
+}
+
+fn run_command(
+    scenario: &Scenario,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    quiet: bool,
+    force: bool,
+) -> ExitCode {
+    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 {
+        eprintln!("error: --threads must be at least 1");
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(threads).build_global() {
+        eprintln!("error: cannot start {threads} worker threads: {e}");
+        return ExitCode::from(EXIT_RUN_FAILURE);
+    }
+    for w in &scenario.warnings {
+        eprintln!("warning: {w}");
+    }
+    let out_dir = out.unwrap_or_else(|| PathBuf::from("runs").join(&scenario.name));
+    let opts = RunOptions { out_dir: out_dir.clone(), force, threads };
+    let report = |p: &Progress| {
+        if !quiet {
+            eprintln!(
+                "t = {:.4} / {:.4} s ({:5.1} %), {} particles, {:.3e} particle-steps/s",
+                p.time,
+                p.duration,
+                100.0 * p.time / p.duration,
+                p.particles,
+                p.particle_steps_per_second
+            );
+        }
+    };
+    match run(scenario, &opts, report) {
+        Ok(summary) => {
+            let c = &summary.particles;
+            println!(
+                "done: {} steps, {:.4} s simulated in {:.2} s wall, {:.3e} particle-steps/s; particles inserted {}, removed {}, in system {}, lost {}; output in {}",
+                summary.steps,
+                summary.simulated_time_s,
+                summary.wall_time_s,
+                summary.particle_steps_per_second,
+                c.inserted,
+                c.removed,
+                c.in_system,
+                c.lost,
+                out_dir.display()
+            );
+            if c.lost > 0 {
+                eprintln!(
+                    "error: {} particles escaped the domain (lost); the geometry leaks or the time step is too large",
+                    c.lost
+                );
+                return ExitCode::from(EXIT_RUN_FAILURE);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(RunError::Scenario(e)) => {
+            report_scenario_error(&e);
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+        Err(e @ RunError::OutputExists(_)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_RUN_FAILURE)
+        }
+    }
+}
+
+fn print_check(s: &Scenario) {
+    println!("scenario `{}` ({}) is valid", s.name, s.file);
+    println!(
+        "  time step {:.4e} s, duration {} s, {} steps",
+        s.settings.dt,
+        s.duration,
+        screwdem_io::run::step_count(s.duration, s.settings.dt)
+    );
+    println!("  skin {:.4e} m, gravity {:?} m/s²", s.settings.skin, s.settings.gravity.to_array());
+    for (k, g) in s.groups.iter().enumerate() {
+        let m = &s.materials[g.material as usize];
+        let (r_lo, r_hi) = g.sizes.bounds();
+        let mass = |r: f64| screwdem::particles::sphere_mass(r, m.density);
+        let count = match &g.placement {
+            Placement::Explicit(l) => format!("{} explicit", l.len()),
+            Placement::Lattice { count, .. } => {
+                count.map_or("lattice (fills box)".to_string(), |c| format!("up to {c} on a lattice"))
+            }
+            Placement::Pour { count, .. } => format!("{count} poured"),
+        };
+        println!(
+            "  particles[{k}]: {count}, material {}, radius {r_lo:.4e}–{r_hi:.4e} m, mass {:.4e}–{:.4e} kg",
+            m.name,
+            mass(r_lo),
+            mass(r_hi)
+        );
+    }
+    println!("  contacts at impact speed {} m/s (smallest particles):", s.reference_speed);
+    println!("    {:<40} {:>12} {:>14} {:>16} {:>10}", "pair", "m* (kg)", "duration (s)", "dt limit (s)", "steps");
+    for t in &s.timings {
+        println!(
+            "    {:<40} {:>12.4e} {:>14.4e} {:>16.4e} {:>10.1}",
+            t.pair, t.m_eff, t.duration, t.stability_limit, t.steps_per_contact
+        );
+    }
+    for w in &s.warnings {
+        println!("  warning: {w}");
+    }
+}

@@ -1,0 +1,194 @@
+//! Walton's incremental-slip tangential model against its closed forms (REFERENCES.md §A.2), and
+//! the frame-indifference of stored tangential forces under rigid rotation.
+
+use crate::common::*;
+use screwdem::DVec3;
+use screwdem::contact::{TangentialHistory, TangentialInput, TangentialModel};
+use screwdem::domain::Domain;
+use screwdem::forces::pair_forces;
+use screwdem::interactions::PairContacts;
+use screwdem::particles::Particles;
+use std::f64::consts::PI;
+
+const K1: f64 = 1.0e5;
+const FRICTION: f64 = 0.3;
+/// Constant normal force of the 1-D tests (N).
+const NORMAL: f64 = 1.0;
+
+fn walton() -> TangentialModel {
+    TangentialModel::Walton { kt0: walton_kt0(K1), friction: FRICTION }
+}
+
+/// One Walton step with slip `ds` along x at the constant normal force; returns the spring
+/// force S along x (the force on body i is −S).
+fn slip(model: &TangentialModel, h: &mut TangentialHistory, ds: f64) -> f64 {
+    let input = TangentialInput {
+        slip: DVec3::new(ds, 0.0, 0.0),
+        velocity: DVec3::new(ds, 0.0, 0.0),
+        normal_force: NORMAL,
+        overlap: NORMAL / K1,
+        m_eff: 1e-5,
+        r_eff: 1e-3,
+    };
+    let force = model.force(h, &input);
+    assert!(force.y == 0.0 && force.z == 0.0, "1-D slip must give a 1-D force: {force}");
+    -force.x
+}
+
+/// Monotonic loading from rest at constant N in 10⁵ increments up to 1.2·s*:
+/// T(s) = μN·[1 − (1 − 2·k_t0·s/(3μN))^{3/2}] within 0.1 % at every increment, gross slip
+/// (|T| = μN) first reached at s* = 1.5·μN/k_t0 within 1 %, and |T| = μN thereafter.
+#[test]
+fn walton_monotonic_loading_follows_mindlin_curve() {
+    let model = walton();
+    let kt0 = walton_kt0(K1);
+    let cap = FRICTION * NORMAL;
+    let s_star = 1.5 * cap / kt0;
+    let steps = 100_000;
+    let ds = s_star / steps as f64;
+    let mut h = TangentialHistory::default();
+    let mut worst: f64 = 0.0;
+    let mut onset = None;
+    for k in 1..=(steps * 6 / 5) {
+        let s = k as f64 * ds;
+        let t = slip(&model, &mut h, ds);
+        if s < s_star {
+            let exact = cap * (1.0 - (1.0 - 2.0 * kt0 * s / (3.0 * cap)).powf(1.5));
+            worst = worst.max(rel_err(t, exact));
+        }
+        if t >= cap * (1.0 - 1e-12) {
+            onset.get_or_insert(s);
+        }
+        if onset.is_some() {
+            assert!(rel_err(t, cap) < 1e-12, "sliding at s = {s:e}: T = {t} must stay at μN = {cap}");
+        }
+    }
+    let onset = onset.expect("gross slip must be reached before 1.2·s*");
+    eprintln!("monotonic: worst T(s) error {worst:.2e}, onset error {:.2e}", rel_err(onset, s_star));
+    assert!(worst < 1e-3, "largest relative deviation from the loading curve: {worst:e}");
+    assert!(rel_err(onset, s_star) < 0.01, "gross slip at s = {onset:e}, expected {s_star:e}");
+}
+
+/// Force-controlled cycling between ±A at constant N: the loop dissipates
+/// W = (3B/k_t0)·[(3B/5)(1 − r^{5/3}) − A(1 + r^{2/3})], B = μN + A, r = (μN − A)/(μN + A),
+/// within 0.1 % for A/μN = 0.2, 0.5, 0.8 (REFERENCES.md §A.2; not Masing's rule: the
+/// Mindlin–Deresiewicz loop is smaller).
+#[test]
+fn walton_force_controlled_loop_energy() {
+    let model = walton();
+    let kt0 = walton_kt0(K1);
+    let cap = FRICTION * NORMAL;
+    for x in [0.2, 0.5, 0.8] {
+        let a = x * cap;
+        let b = cap + a;
+        let r = (cap - a) / (cap + a);
+        let exact = 3.0 * b / kt0 * (0.6 * b * (1.0 - r.powf(5.0 / 3.0)) - a * (1.0 + r.powf(2.0 / 3.0)));
+        // Branch length (3B/(2k_t0))(1 − r^{2/3}); 10⁵ increments per branch.
+        let ds = 1.5 * b / kt0 * (1.0 - r.powf(2.0 / 3.0)) / 1e5;
+        let mut h = TangentialHistory::default();
+        let mut t = 0.0;
+        while t < a {
+            t = slip(&model, &mut h, ds);
+        }
+        // One full cycle +A → −A → +A, integrating ∮ T ds by the trapezoidal rule.
+        let mut work = 0.0;
+        for sign in [-1.0, 1.0] {
+            loop {
+                let next = slip(&model, &mut h, sign * ds);
+                work += 0.5 * (t + next) * sign * ds;
+                t = next;
+                if sign * t >= a {
+                    break;
+                }
+            }
+        }
+        eprintln!("loop A/μN = {x}: W = {work:.4e} J, exact {exact:.4e} J, err {:.2e}", rel_err(work, exact));
+        assert!(rel_err(work, exact) < 1e-3, "A/μN = {x}: W = {work:e}, expected {exact:e}");
+    }
+}
+
+/// Two touching pellets (radii 1.5 and 2 mm) along x with overlap `overlap`, listed as a pair.
+fn touching_pair(overlap: f64) -> (Particles, PairContacts) {
+    let (r1, r2) = (RADIUS, 2.0e-3);
+    let mut p = Particles::default();
+    p.push(sphere(DVec3::ZERO, DVec3::ZERO, r1));
+    p.push(sphere(DVec3::new(r1 + r2 - overlap, 0.0, 0.0), DVec3::ZERO, r2));
+    let mut pairs = PairContacts::default();
+    pairs.rebuild(&[(0, 1)], &p.id, &[]);
+    (p, pairs)
+}
+
+/// Rotation of `v` by `angle` about the unit `axis` (Rodrigues' formula).
+fn rotate(axis: DVec3, angle: f64, v: DVec3) -> DVec3 {
+    let (s, c) = angle.sin_cos();
+    v * c + axis.cross(v) * s + axis * axis.dot(v) * (1.0 - c)
+}
+
+/// A stuck pair carrying a tangential force of about μN/2, then turned rigidly (positions,
+/// velocities v = ω × x and spins ω prescribed exactly, ω oblique to the normal so the normal
+/// both tumbles and twists) through one revolution in 2,000 steps of `pair_forces`: the
+/// relative velocity at the mid-overlap contact point vanishes, so |T| is kept to 1e-6 relative
+/// and T stays in the tangent plane, |T·n| ≤ 1e-9·|T|. Checked for Walton and for the linear
+/// history spring (hooke/history).
+#[test]
+fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
+    let overlap = 1.0e-5;
+    let m_eff = reduced_mass(RADIUS, 2.0e-3);
+    let laws =
+        [("walton", walton_law(K1, 0.5, FRICTION)), ("hooke/history", hooke_history_law(K1, m_eff, 0.5, FRICTION))];
+    for (name, law) in laws {
+        let table = law_table(law);
+        let domain = Domain::default();
+        let (mut p, mut pairs) = touching_pair(overlap);
+        let dt = 1e-7;
+        // Load tangentially: body 0 slides along z with body 1 at rest.
+        let slide = 1e-3;
+        p.velocity[0] = DVec3::new(0.0, 0.0, slide);
+        let target = 0.5 * FRICTION * K1 * overlap;
+        let mut steps = 0;
+        loop {
+            pair_forces(&mut pairs, &p, &table, &domain, dt);
+            steps += 1;
+            let f = pairs.output[0].force;
+            if (f - f.x * DVec3::X).length() >= target {
+                break;
+            }
+            assert!(steps < 100_000, "{name}: tangential force never built up");
+        }
+        // Body frame: centre of mass at the origin.
+        let masses = [p.mass[0], p.mass[1]];
+        let com = (masses[0] * p.position[0] + masses[1] * p.position[1]) / (masses[0] + masses[1]);
+        let body = [p.position[0] - com, p.position[1] - com];
+        let axis = DVec3::new(0.3, 1.0, 0.6).normalize();
+        let turns = 2000;
+        let omega_rate = 2.0 * PI / (turns as f64 * dt);
+        let omega = omega_rate * axis;
+        let tangential = |pairs: &PairContacts, p: &Particles| {
+            let n = (p.position[0] - p.position[1]).normalize();
+            let f = pairs.output[0].force;
+            (f - f.dot(n) * n, n)
+        };
+        let (t0, _) = tangential(&pairs, &p);
+        let t0 = t0.length();
+        let mut worst_length: f64 = 0.0;
+        let mut worst_plane: f64 = 0.0;
+        for k in 1..=turns {
+            // Rigid placement: x = R·x_body, v = ω × x, spin ω.
+            let angle = omega_rate * dt * k as f64;
+            for (s, x_body) in body.iter().enumerate() {
+                p.position[s] = rotate(axis, angle, *x_body);
+                p.velocity[s] = omega.cross(p.position[s]);
+                p.angular_velocity[s] = omega;
+            }
+            pair_forces(&mut pairs, &p, &table, &domain, dt);
+            let (t, n) = tangential(&pairs, &p);
+            let stored = pairs.history[0].tangential.vector;
+            worst_length = worst_length.max(rel_err(t.length(), t0));
+            worst_plane = worst_plane.max(stored.dot(n).abs() / stored.length());
+            assert!(pairs.touching[0], "{name}: the pair must stay in contact");
+        }
+        eprintln!("{name}: |T| drift {worst_length:.2e}, |T·n|/|T| {worst_plane:.2e}");
+        assert!(worst_length < 1e-6, "{name}: |T| changed by {worst_length:e} (relative) in one revolution");
+        assert!(worst_plane < 1e-9, "{name}: stored tangential force leaves the tangent plane by {worst_plane:e}");
+    }
+}

@@ -1,0 +1,68 @@
+//! Output files. Every file is written whole to a temporary name in the same folder, flushed
+//! to disk and renamed into place, so a reader never sees a half-written file.
+
+pub mod vtk;
+
+use std::fs;
+use std::io::{self, Write};
+use std::path::Path;
+
+/// Writes `bytes` to `path` atomically (temporary file, fsync, rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))?;
+    let tmp = dir.join(format!(".{}.tmp", name.to_string_lossy()));
+    {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    fs::rename(&tmp, path)?;
+    if let Ok(d) = fs::File::open(dir) {
+        // Persist the rename itself; not all platforms allow syncing a directory.
+        let _ = d.sync_all();
+    }
+    Ok(())
+}
+
+/// A CSV table kept in memory and written atomically.
+#[derive(Clone, Debug, Default)]
+pub struct CsvTable {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl CsvTable {
+    /// An empty table with these column names.
+    pub fn new(header: &[&str]) -> Self {
+        Self { header: header.iter().map(|s| s.to_string()).collect(), rows: Vec::new() }
+    }
+
+    /// Appends a row (must have one value per column).
+    pub fn push(&mut self, row: Vec<f64>) {
+        debug_assert_eq!(row.len(), self.header.len());
+        self.rows.push(row);
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// True without rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Writes the table to `path` atomically. Numbers are written with full precision
+    /// (shortest representation that reads back to the same f64).
+    pub fn write(&self, path: &Path) -> io::Result<()> {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(&self.header).map_err(io::Error::other)?;
+        for row in &self.rows {
+            w.write_record(row.iter().map(|v| format!("{v:?}"))).map_err(io::Error::other)?;
+        }
+        let bytes = w.into_inner().map_err(|e| io::Error::other(e.to_string()))?;
+        write_atomic(path, &bytes)
+    }
+}

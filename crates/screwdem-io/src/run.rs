@@ -1,0 +1,305 @@
+//! The run driver: steps a scenario to its duration and writes the output folder.
+//!
+//! Output folder contents:
+//! - `scenario.toml`: the scenario as run (after `--set` overrides);
+//! - `stats.csv`: one row per output interval (time, counts, energies, contacts);
+//! - `trajectory.csv`: tracked particles, when `output.trajectory` is set;
+//! - `vtk/particles_NNNNN.vtp` and `particles.pvd`: ParaView frames, when `output.vtk` is set;
+//! - `summary.json`: counts, timings and particle-steps per second.
+
+use crate::output::vtk::{Field, PointArray, collection, polydata};
+use crate::output::{CsvTable, write_atomic};
+use crate::scenario::{Scenario, ScenarioError};
+use screwdem::Simulation;
+use screwdem::simulation::StepError;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Why a run stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{0}")]
+    Scenario(#[from] ScenarioError),
+    #[error("output folder {0} already exists; choose another --out or pass --force to overwrite")]
+    OutputExists(PathBuf),
+    #[error("cannot write {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("the run failed at t = {time} s: {source}")]
+    Step { time: f64, source: StepError },
+}
+
+/// What a caller wants from a run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub out_dir: PathBuf,
+    /// Replace an existing output folder.
+    pub force: bool,
+    /// Worker threads (for the summary; the caller configures the pool).
+    pub threads: usize,
+}
+
+/// Progress reported after every output interval.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub time: f64,
+    pub duration: f64,
+    pub particles: usize,
+    pub particle_steps_per_second: f64,
+}
+
+/// Particle counts in the summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct ParticleCounts {
+    pub inserted: u64,
+    pub removed: u64,
+    pub in_system: u64,
+    pub lost: u64,
+}
+
+/// Per-stage wall time (s).
+#[derive(Clone, Debug, Serialize)]
+pub struct StageSeconds {
+    pub neighbours: f64,
+    pub pair_forces: f64,
+    pub wall_forces: f64,
+    pub integrate: f64,
+    pub bookkeeping: f64,
+    pub rebuilds: u64,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub version: String,
+    pub scenario: String,
+    pub seed: u64,
+    pub threads: usize,
+    pub simulated_time_s: f64,
+    pub steps: u64,
+    pub dt_s: f64,
+    pub wall_time_s: f64,
+    pub particle_steps_per_second: f64,
+    pub particles: ParticleCounts,
+    /// Removed particles per sink name.
+    pub sinks: Vec<SinkCount>,
+    pub kinetic_energy_j: f64,
+    pub stages_s: StageSeconds,
+    pub warnings: Vec<String>,
+}
+
+/// Removals of one sink.
+#[derive(Clone, Debug, Serialize)]
+pub struct SinkCount {
+    pub name: String,
+    pub removed: u64,
+    pub removed_mass_kg: f64,
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Io { path: path.to_path_buf(), source }
+}
+
+/// Header of `stats.csv`.
+pub const STATS_COLUMNS: [&str; 10] = [
+    "time_s",
+    "particles",
+    "inserted",
+    "removed",
+    "lost",
+    "kinetic_translational_j",
+    "kinetic_rotational_j",
+    "pair_contacts",
+    "wall_contacts",
+    "rebuilds",
+];
+
+/// Header of `trajectory.csv`. Velocities are the leapfrog velocities at t − Δt/2; forces are
+/// the totals evaluated at t − Δt (the last force evaluation).
+pub const TRAJECTORY_COLUMNS: [&str; 14] =
+    ["t", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz"];
+
+fn stats_row(sim: &Simulation) -> Vec<f64> {
+    let (pairs, walls) = sim.contact_counts();
+    let removed: u64 = sim.counts.removed.iter().sum();
+    vec![
+        sim.time,
+        sim.particles.len() as f64,
+        sim.counts.inserted as f64,
+        removed as f64,
+        sim.counts.lost as f64,
+        sim.particles.translational_kinetic_energy(),
+        sim.particles.rotational_kinetic_energy(),
+        pairs as f64,
+        walls as f64,
+        sim.timers.rebuilds as f64,
+    ]
+}
+
+fn trajectory_rows(sim: &Simulation, ids: &[u64], table: &mut CsvTable) {
+    let p = &sim.particles;
+    for &id in ids {
+        if let Some(s) = p.slot_of(id) {
+            let (x, v, w, f) = (p.position[s], p.velocity[s], p.angular_velocity[s], p.force[s]);
+            table.push(vec![sim.time, id as f64, x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z]);
+        }
+    }
+}
+
+fn vtk_frame(sim: &Simulation) -> Vec<u8> {
+    let p = &sim.particles;
+    let (with_particles, with_walls) = sim.coordination();
+    let ids: Vec<i64> = p.id.iter().map(|&i| i as i64).collect();
+    let coordination: Vec<i64> = with_particles.iter().zip(&with_walls).map(|(a, b)| (*a + *b) as i64).collect();
+    let tracer: Vec<i64> = p.tracer.iter().map(|&t| t as i64).collect();
+    let force_magnitude: Vec<f64> = p.force.iter().map(|f| f.length()).collect();
+    let temperature_c: Vec<f64> = p.temperature.iter().map(|t| t - crate::scenario::CELSIUS_TO_KELVIN).collect();
+    polydata(
+        &p.position,
+        &[
+            Field { name: "id", data: PointArray::Integers(&ids) },
+            Field { name: "radius", data: PointArray::Scalars(&p.radius) },
+            Field { name: "velocity", data: PointArray::Vectors(&p.velocity) },
+            Field { name: "angular_velocity", data: PointArray::Vectors(&p.angular_velocity) },
+            Field { name: "temperature_c", data: PointArray::Scalars(&temperature_c) },
+            Field { name: "coordination", data: PointArray::Integers(&coordination) },
+            Field { name: "tracer", data: PointArray::Integers(&tracer) },
+            Field { name: "force_magnitude", data: PointArray::Scalars(&force_magnitude) },
+        ],
+    )
+}
+
+/// Number of steps that covers `duration` with step `dt` (a final partial step is not taken).
+pub fn step_count(duration: f64, dt: f64) -> u64 {
+    ((duration / dt) * (1.0 + 1e-12)).floor() as u64
+}
+
+/// Runs `scenario` to its duration, writing the output folder; `progress` is called after
+/// every output interval.
+pub fn run(scenario: &Scenario, opts: &RunOptions, mut progress: impl FnMut(&Progress)) -> Result<Summary, RunError> {
+    let out = &opts.out_dir;
+    if out.exists() {
+        if !opts.force {
+            return Err(RunError::OutputExists(out.clone()));
+        }
+        std::fs::remove_dir_all(out).map_err(io_err(out))?;
+    }
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let scenario_path = out.join("scenario.toml");
+    write_atomic(&scenario_path, scenario.source_text.as_bytes()).map_err(io_err(&scenario_path))?;
+
+    let mut sim = scenario.build()?;
+    let dt = scenario.settings.dt;
+    let total_steps = step_count(scenario.duration, dt);
+    let output = &scenario.output;
+    let mut stats = CsvTable::new(&STATS_COLUMNS);
+    let mut trajectory = CsvTable::new(&TRAJECTORY_COLUMNS);
+    let mut frames: Vec<(f64, String)> = Vec::new();
+    let vtk_dir = out.join("vtk");
+    if output.vtk_interval.is_some() {
+        std::fs::create_dir_all(&vtk_dir).map_err(io_err(&vtk_dir))?;
+    }
+    let write_frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>| -> Result<(), RunError> {
+        let name = format!("particles_{:05}.vtp", frames.len());
+        let path = vtk_dir.join(&name);
+        write_atomic(&path, &vtk_frame(sim)).map_err(io_err(&path))?;
+        frames.push((sim.time, format!("vtk/{name}")));
+        let pvd = out.join("particles.pvd");
+        write_atomic(&pvd, &collection(frames)).map_err(io_err(&pvd))
+    };
+
+    stats.push(stats_row(&sim));
+    if !output.trajectory_ids.is_empty() {
+        trajectory_rows(&sim, &output.trajectory_ids, &mut trajectory);
+    }
+    if output.vtk_interval.is_some() {
+        write_frame(&sim, &mut frames)?;
+    }
+    let every = |interval: f64| ((interval / dt).round() as u64).max(1);
+    let stats_every = every(output.interval);
+    let trajectory_every = every(output.trajectory_interval);
+    let vtk_every = output.vtk_interval.map(every);
+
+    let started = Instant::now();
+    let mut particle_steps: u64 = 0;
+    let mut failure = None;
+    for step in 1..=total_steps {
+        particle_steps += sim.particles.len() as u64;
+        if let Err(e) = sim.step() {
+            failure = Some(RunError::Step { time: sim.time, source: e });
+            break;
+        }
+        if !output.trajectory_ids.is_empty() && step % trajectory_every == 0 {
+            trajectory_rows(&sim, &output.trajectory_ids, &mut trajectory);
+        }
+        if vtk_every.is_some_and(|k| step % k == 0) {
+            write_frame(&sim, &mut frames)?;
+        }
+        if step % stats_every == 0 || step == total_steps {
+            stats.push(stats_row(&sim));
+            let elapsed = started.elapsed().as_secs_f64();
+            progress(&Progress {
+                time: sim.time,
+                duration: scenario.duration,
+                particles: sim.particles.len(),
+                particle_steps_per_second: if elapsed > 0.0 { particle_steps as f64 / elapsed } else { 0.0 },
+            });
+        }
+    }
+    let wall_time = started.elapsed().as_secs_f64();
+
+    let stats_path = out.join("stats.csv");
+    stats.write(&stats_path).map_err(io_err(&stats_path))?;
+    if !output.trajectory_ids.is_empty() {
+        let path = out.join("trajectory.csv");
+        trajectory.write(&path).map_err(io_err(&path))?;
+    }
+    let removed: u64 = sim.counts.removed.iter().sum();
+    let t = sim.timers;
+    let summary = Summary {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        scenario: scenario.name.clone(),
+        seed: scenario.seed,
+        threads: opts.threads,
+        simulated_time_s: sim.time,
+        steps: sim.steps,
+        dt_s: dt,
+        wall_time_s: wall_time,
+        particle_steps_per_second: if wall_time > 0.0 { particle_steps as f64 / wall_time } else { 0.0 },
+        particles: ParticleCounts {
+            inserted: sim.counts.inserted,
+            removed,
+            in_system: sim.particles.len() as u64,
+            lost: sim.counts.lost,
+        },
+        sinks: sim
+            .sinks
+            .iter()
+            .enumerate()
+            .map(|(k, s)| SinkCount {
+                name: s.name.clone(),
+                removed: sim.counts.removed[k],
+                removed_mass_kg: sim.counts.removed_mass[k],
+            })
+            .collect(),
+        kinetic_energy_j: 0.0
+            + sim.particles.translational_kinetic_energy()
+            + sim.particles.rotational_kinetic_energy(),
+        stages_s: StageSeconds {
+            neighbours: t.neighbours,
+            pair_forces: t.pair_forces,
+            wall_forces: t.wall_forces,
+            integrate: t.integrate,
+            bookkeeping: t.bookkeeping,
+            rebuilds: t.rebuilds,
+        },
+        warnings: scenario.warnings.clone(),
+    };
+    let summary_path = out.join("summary.json");
+    let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");
+    write_atomic(&summary_path, &json).map_err(io_err(&summary_path))?;
+    match failure {
+        Some(e) => Err(e),
+        None => Ok(summary),
+    }
+}

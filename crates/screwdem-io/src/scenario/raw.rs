@@ -1,0 +1,320 @@
+//! The scenario file as written: TOML tables mapped one to one onto these structs.
+//! Every table denies unknown keys. Units are SI except temperatures, which are °C.
+//! `docs/scenario.md` documents every key; keep the two in step.
+
+use serde::Deserialize;
+
+/// A 3-vector written as `[x, y, z]`.
+pub type Vec3 = [f64; 3];
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    /// Schema version; must be 1.
+    pub version: i64,
+    /// Name used in outputs (default: the file name without extension).
+    pub name: Option<String>,
+    /// Seed of the run's random stream (default 1).
+    pub seed: Option<u64>,
+    pub time: RawTime,
+    #[serde(default)]
+    pub physics: RawPhysics,
+    pub domain: Option<RawDomain>,
+    #[serde(default, rename = "material")]
+    pub materials: Vec<RawMaterial>,
+    #[serde(default, rename = "contact")]
+    pub contacts: Vec<RawContact>,
+    #[serde(default, rename = "wall")]
+    pub walls: Vec<RawWall>,
+    #[serde(default)]
+    pub particles: Vec<RawParticles>,
+    #[serde(default, rename = "sink")]
+    pub sinks: Vec<RawSink>,
+    #[serde(default)]
+    pub output: RawOutput,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTime {
+    /// Time step (s).
+    pub dt: f64,
+    /// Simulated time (s).
+    pub duration: f64,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPhysics {
+    /// Gravity (m/s²), default [0, −9.81, 0].
+    pub gravity: Option<Vec3>,
+    /// Verlet skin (m), default 0.4 × the largest particle radius.
+    pub skin: Option<f64>,
+    /// Impact speed (m/s) used by `check` for contact durations, default 1.
+    pub reference_speed: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDomain {
+    pub min: Vec3,
+    pub max: Vec3,
+    /// Periodic axes among "x", "y", "z".
+    #[serde(default)]
+    pub periodic: Vec<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMaterial {
+    pub name: String,
+    /// Density (kg/m³).
+    pub density: f64,
+    /// Young's modulus (Pa): needed by Hertz and Mindlin.
+    pub youngs_modulus: Option<f64>,
+    /// Poisson's ratio: needed by Hertz, Mindlin and the Walton default k_t0.
+    pub poisson_ratio: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawContact {
+    /// The two material names (may be equal).
+    pub materials: [String; 2],
+    pub normal: RawNormal,
+    #[serde(default)]
+    pub tangential: Option<RawTangential>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawNormal {
+    /// Walton–Braun: k1 plus exactly one of restitution, k2, s.
+    WaltonBraun { k1: f64, restitution: Option<f64>, k2: Option<f64>, s: Option<f64> },
+    /// Hertz with restitution damping (default restitution 1 = elastic).
+    Hertz { restitution: Option<f64> },
+    /// Linear spring–dashpot: kn (N/m), damping γ_n (1/s, default 0).
+    Linear { kn: f64, damping: Option<f64> },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawTangential {
+    None {},
+    /// Walton incremental slip: friction μ, kt0 (N/m) default K1·2(1−ν)/(2−ν).
+    Walton {
+        friction: f64,
+        kt0: Option<f64>,
+    },
+    /// Linear history spring: kt (N/m, default 2/7 of kn), damping γ_t (1/s, default 0).
+    History {
+        friction: f64,
+        kt: Option<f64>,
+        damping: Option<f64>,
+    },
+    /// Mindlin no-slip history spring k_t = 8G*a; damping from the normal restitution.
+    Mindlin {
+        friction: f64,
+    },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawWall {
+    pub name: String,
+    pub material: String,
+    pub plane: Option<RawPlane>,
+    pub polygon: Option<RawPolygon>,
+    pub cylinder: Option<RawCylinder>,
+    pub cone: Option<RawCone>,
+    pub rotation: Option<RawRotation>,
+    /// Fixed wall temperature (°C); absent = adiabatic.
+    pub temperature: Option<f64>,
+    /// The wall acts from this time (s), default from the start.
+    pub active_from: Option<f64>,
+    /// The wall stops acting at this time (s), default never.
+    pub active_until: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPlane {
+    pub point: Vec3,
+    pub normal: Vec3,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPolygon {
+    pub vertices: Vec<Vec3>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCylinder {
+    /// A point on the axis; `start` and `end` are measured from it along `axis`.
+    pub center: Vec3,
+    pub axis: Vec3,
+    pub radius: f64,
+    pub start: f64,
+    pub end: f64,
+    /// "inside" or "outside".
+    pub side: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCone {
+    pub center: Vec3,
+    pub axis: Vec3,
+    pub start: f64,
+    pub end: f64,
+    pub radius_start: f64,
+    pub radius_end: f64,
+    pub side: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRotation {
+    pub origin: Vec3,
+    pub axis: Vec3,
+    /// Revolutions per minute, counter-clockwise about `axis` (exclusive with `rate`).
+    pub rpm: Option<f64>,
+    /// Angular rate (rad/s) (exclusive with `rpm`).
+    pub rate: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawParticles {
+    pub material: String,
+    /// Particles listed one by one.
+    pub explicit: Option<Vec<RawExplicit>>,
+    /// A simple-cubic lattice in a box.
+    pub lattice: Option<RawLattice>,
+    /// Random non-overlapping positions in a region.
+    pub pour: Option<RawPour>,
+    /// Radius (m) of every particle of this group (exclusive with `size`).
+    pub radius: Option<f64>,
+    /// Size distribution (exclusive with `radius`).
+    pub size: Option<RawSize>,
+    /// Initial velocity (m/s), default 0.
+    pub velocity: Option<Vec3>,
+    /// Initial angular velocity (rad/s), default 0.
+    pub angular_velocity: Option<Vec3>,
+    /// Initial temperature (°C), default 25.
+    pub temperature: Option<f64>,
+    /// Tracer tag, default 0.
+    pub tracer: Option<u32>,
+    /// Frozen particles never move, default false.
+    pub frozen: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawExplicit {
+    pub position: Vec3,
+    pub velocity: Option<Vec3>,
+    pub angular_velocity: Option<Vec3>,
+    pub radius: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLattice {
+    pub min: Vec3,
+    pub max: Vec3,
+    /// Lattice pitch (m), at least the largest diameter.
+    pub spacing: f64,
+    /// Fill at most this many sites (default: all).
+    pub count: Option<usize>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPour {
+    pub region: RawRegion,
+    pub count: usize,
+    /// Attempts per particle before giving up (default 1000).
+    pub max_attempts: Option<usize>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRegion {
+    #[serde(rename = "box")]
+    pub box_: Option<RawBox>,
+    pub cylinder: Option<RawRegionCylinder>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBox {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRegionCylinder {
+    pub center: Vec3,
+    pub axis: Vec3,
+    pub radius: f64,
+    pub start: f64,
+    pub end: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "distribution", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RawSize {
+    Uniform {
+        min: f64,
+        max: f64,
+    },
+    /// Truncated to [min, max], default mean ± 3 std.
+    Normal {
+        mean: f64,
+        std: f64,
+        min: Option<f64>,
+        max: Option<f64>,
+    },
+    /// Radii with number fractions summing to 1.
+    Discrete {
+        radii: Vec<f64>,
+        fractions: Vec<f64>,
+    },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSink {
+    pub name: String,
+    pub region: RawRegion,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOutput {
+    /// Interval (s) between rows of `stats.csv`, default duration/100.
+    pub interval: Option<f64>,
+    pub trajectory: Option<RawTrajectory>,
+    pub vtk: Option<RawVtk>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTrajectory {
+    /// Ids of the particles to track (ids are given in insertion order from 0).
+    pub ids: Vec<u64>,
+    /// Interval (s) between samples, default every step.
+    pub interval: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawVtk {
+    /// Interval (s) between frames.
+    pub interval: f64,
+}

@@ -1,0 +1,1111 @@
+//! From the raw file to a validated scenario with derived quantities, and from there to a
+//! ready-to-run [`Simulation`].
+
+use super::error::{KeyPath, ScenarioError, span_of};
+use super::raw::*;
+use screwdem::DVec3;
+use screwdem::contact::{
+    ContactLaw, LawTable, NormalModel, SpringDamping, SpringStiffness, TangentialModel, Unloading, damping_beta,
+};
+use screwdem::domain::Domain;
+use screwdem::insert::{Obstacles, SizeDistribution, cubic_lattice, pour};
+use screwdem::particles::{MaterialId, NewParticle, Particles, sphere_mass};
+use screwdem::region::Region;
+use screwdem::simulation::{Settings, Simulation, Sink};
+use screwdem::walls::{Plane, Polygon, Revolution, Rotation, Side, Wall, WallGeometry};
+use std::f64::consts::PI;
+
+/// Offset between °C (file) and K (engine).
+pub const CELSIUS_TO_KELVIN: f64 = 273.15;
+
+/// A material and its properties (SI).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: String,
+    pub density: f64,
+    pub youngs_modulus: Option<f64>,
+    pub poisson_ratio: Option<f64>,
+}
+
+/// A validated wall, buildable into an engine [`Wall`] any number of times.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WallSpec {
+    pub name: String,
+    pub material: MaterialId,
+    pub shape: WallShape,
+    pub rotation: Option<Rotation>,
+    pub temperature: Option<f64>,
+    pub active_from: f64,
+    pub active_until: f64,
+}
+
+/// The geometry of a [`WallSpec`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum WallShape {
+    Plane(Plane),
+    Polygon(Polygon),
+    Revolution(Revolution),
+}
+
+impl WallSpec {
+    /// The engine wall.
+    pub fn build(&self) -> Wall {
+        let geometry: Box<dyn WallGeometry> = match &self.shape {
+            WallShape::Plane(p) => Box::new(*p),
+            WallShape::Polygon(p) => Box::new(p.clone()),
+            WallShape::Revolution(r) => Box::new(*r),
+        };
+        Wall {
+            name: self.name.clone(),
+            geometry,
+            material: self.material,
+            rotation: self.rotation,
+            temperature: self.temperature,
+            active_from: self.active_from,
+            active_until: self.active_until,
+        }
+    }
+}
+
+/// How a particle group is placed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Placement {
+    /// Given one by one: (position, velocity, angular velocity, radius).
+    Explicit(Vec<(DVec3, DVec3, DVec3, f64)>),
+    Lattice {
+        min: DVec3,
+        max: DVec3,
+        spacing: f64,
+        count: Option<usize>,
+    },
+    Pour {
+        region: Region,
+        count: usize,
+        max_attempts: usize,
+    },
+}
+
+/// A validated particle group.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParticleGroup {
+    pub material: MaterialId,
+    pub placement: Placement,
+    pub sizes: SizeDistribution,
+    pub velocity: DVec3,
+    pub angular_velocity: DVec3,
+    /// Temperature (K).
+    pub temperature: f64,
+    pub tracer: u32,
+    pub frozen: bool,
+    path: KeyPath,
+}
+
+/// What the run writes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputSpec {
+    /// Interval between rows of `stats.csv` (s).
+    pub interval: f64,
+    pub trajectory_ids: Vec<u64>,
+    /// Interval between trajectory samples (s); 0 = every step.
+    pub trajectory_interval: f64,
+    /// Interval between VTK frames (s), if any.
+    pub vtk_interval: Option<f64>,
+}
+
+/// The contact law of a named material pair, for reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedLaw {
+    pub materials: [MaterialId; 2],
+    pub law: ContactLaw,
+}
+
+/// Derived numbers of one contact law for the smallest particles that can form it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactTiming {
+    pub pair: String,
+    /// Reduced mass used (kg).
+    pub m_eff: f64,
+    /// Contact duration at the reference speed (s).
+    pub duration: f64,
+    /// Stability limit of the time step (s).
+    pub stability_limit: f64,
+    /// duration / dt.
+    pub steps_per_contact: f64,
+}
+
+/// A validated scenario.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    pub file: String,
+    pub source_text: String,
+    pub name: String,
+    pub seed: u64,
+    pub duration: f64,
+    pub settings: Settings,
+    pub materials: Vec<Material>,
+    pub laws: Vec<NamedLaw>,
+    pub walls: Vec<WallSpec>,
+    pub groups: Vec<ParticleGroup>,
+    pub sinks: Vec<Sink>,
+    pub output: OutputSpec,
+    pub reference_speed: f64,
+    pub timings: Vec<ContactTiming>,
+    /// Things that are allowed but probably not meant.
+    pub warnings: Vec<String>,
+}
+
+struct Ctx<'a> {
+    file: &'a str,
+    text: &'a str,
+    doc: Option<toml_edit::Document<String>>,
+}
+
+impl Ctx<'_> {
+    fn err(&self, path: &KeyPath, message: impl Into<String>) -> ScenarioError {
+        ScenarioError {
+            file: self.file.to_string(),
+            source_text: self.text.to_string(),
+            span: self.doc.as_ref().and_then(|d| span_of(d, path)),
+            key: path.to_string(),
+            message: message.into(),
+        }
+    }
+
+    fn positive(&self, path: &KeyPath, v: f64, unit: &str) -> Result<f64, ScenarioError> {
+        if v > 0.0 && v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(path, format!("got {v} {unit}; must be a positive number of {unit}")))
+        }
+    }
+
+    fn non_negative(&self, path: &KeyPath, v: f64, what: &str) -> Result<f64, ScenarioError> {
+        if v >= 0.0 && v.is_finite() { Ok(v) } else { Err(self.err(path, format!("got {v}; {what} must be ≥ 0"))) }
+    }
+
+    fn finite3(&self, path: &KeyPath, v: Vec3) -> Result<DVec3, ScenarioError> {
+        let d = DVec3::from_array(v);
+        if d.is_finite() {
+            Ok(d)
+        } else {
+            Err(self.err(path, format!("got {v:?}; all three components must be finite numbers")))
+        }
+    }
+
+    fn direction(&self, path: &KeyPath, v: Vec3) -> Result<DVec3, ScenarioError> {
+        let d = self.finite3(path, v)?;
+        if d.length() > 0.0 {
+            Ok(d.normalize())
+        } else {
+            Err(self.err(path, format!("got {v:?}; a direction must be a non-zero vector")))
+        }
+    }
+
+    fn restitution(&self, path: &KeyPath, e: f64) -> Result<f64, ScenarioError> {
+        if e > 0.0 && e <= 1.0 {
+            Ok(e)
+        } else {
+            Err(self.err(path, format!("got {e}; a coefficient of restitution must satisfy 0 < e ≤ 1")))
+        }
+    }
+}
+
+/// Edit distance, for "did you mean" hints.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(row[j + 1] + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// " (did you mean `x`?)" when some candidate is close to `word`.
+pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(word, c), c))
+        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
+        .min()
+        .map_or(String::new(), |(_, c)| format!(" (did you mean `{c}`?)"))
+}
+
+fn region(ctx: &Ctx, path: &KeyPath, raw: &RawRegion) -> Result<Region, ScenarioError> {
+    match (&raw.box_, &raw.cylinder) {
+        (Some(b), None) => {
+            let p = path.key("box");
+            let (min, max) = (ctx.finite3(&p.key("min"), b.min)?, ctx.finite3(&p.key("max"), b.max)?);
+            if !min.cmplt(max).all() {
+                return Err(ctx.err(
+                    &p.key("max"),
+                    format!("got max {:?} with min {:?}; max must exceed min on every axis", b.max, b.min),
+                ));
+            }
+            Ok(Region::Box { min, max })
+        }
+        (None, Some(c)) => {
+            let p = path.key("cylinder");
+            let radius = ctx.positive(&p.key("radius"), c.radius, "m")?;
+            if !(c.start < c.end) {
+                return Err(
+                    ctx.err(&p.key("end"), format!("got start {} and end {}; end must exceed start", c.start, c.end))
+                );
+            }
+            Ok(Region::Cylinder {
+                center: ctx.finite3(&p.key("center"), c.center)?,
+                axis: ctx.direction(&p.key("axis"), c.axis)?,
+                radius,
+                start: c.start,
+                end: c.end,
+            })
+        }
+        _ => Err(ctx.err(
+            path,
+            "give exactly one of `box = { min, max }` or `cylinder = { center, axis, radius, start, end }`",
+        )),
+    }
+}
+
+fn side(ctx: &Ctx, path: &KeyPath, s: &str) -> Result<Side, ScenarioError> {
+    match s {
+        "inside" => Ok(Side::Inside),
+        "outside" => Ok(Side::Outside),
+        other => Err(ctx.err(
+            path,
+            format!(
+                "got \"{other}\"; valid: \"inside\" (particles toward the axis) or \"outside\"{}",
+                did_you_mean(other, ["inside", "outside"])
+            ),
+        )),
+    }
+}
+
+impl Scenario {
+    /// Parses and validates a scenario text. `file` names it in messages.
+    pub fn parse(file: &str, text: &str) -> Result<Scenario, ScenarioError> {
+        let doc = toml_edit::Document::parse(text.to_string()).ok();
+        let ctx = Ctx { file, text, doc };
+        let raw: RawScenario = toml::from_str(text).map_err(|e| {
+            let message = e.message().trim().to_string();
+            let message = improve_serde_message(&message);
+            ScenarioError {
+                file: file.to_string(),
+                source_text: text.to_string(),
+                span: e.span(),
+                key: key_at(text, e.span()),
+                message,
+            }
+        })?;
+        resolve(&ctx, raw)
+    }
+
+    /// Builds the engine simulation: walls, sinks, and every particle group placed (pours draw
+    /// from the run's seeded random stream, so the same seed gives the same particles).
+    pub fn build(&self) -> Result<Simulation, ScenarioError> {
+        let ctx = Ctx {
+            file: &self.file,
+            text: &self.source_text,
+            doc: toml_edit::Document::parse(self.source_text.clone()).ok(),
+        };
+        let mut table = LawTable::new(self.materials.len());
+        for l in &self.laws {
+            table.set(l.materials[0], l.materials[1], l.law);
+        }
+        let walls: Vec<Wall> = self.walls.iter().map(WallSpec::build).collect();
+        let mut sim = Simulation::new(self.settings, table, walls, self.sinks.clone(), Particles::default(), self.seed)
+            .map_err(|e| ctx.err(&KeyPath::root(), e.to_string()))?;
+        let poses = sim.wall_poses();
+        for group in &self.groups {
+            let density = self.materials[group.material as usize].density;
+            let make = |position: DVec3, velocity: DVec3, angular_velocity: DVec3, radius: f64| NewParticle {
+                position,
+                velocity,
+                angular_velocity,
+                radius,
+                density,
+                material: group.material,
+                temperature: group.temperature,
+                tracer: group.tracer,
+                frozen: group.frozen,
+            };
+            let placed: Vec<NewParticle> = match &group.placement {
+                Placement::Explicit(list) => list.iter().map(|&(x, v, w, r)| make(x, v, w, r)).collect(),
+                Placement::Lattice { min, max, spacing, count } => {
+                    let r_max = group.sizes.bounds().1;
+                    let points = cubic_lattice(*min, *max, *spacing, r_max, *count);
+                    if points.is_empty() {
+                        return Err(ctx.err(
+                            &group.path.key("lattice"),
+                            "the lattice box holds no site: make it larger than one particle diameter",
+                        ));
+                    }
+                    points
+                        .into_iter()
+                        .map(|x| make(x, group.velocity, group.angular_velocity, group.sizes.sample(&mut sim.rng)))
+                        .collect()
+                }
+                Placement::Pour { region, count, max_attempts } => {
+                    let r_max = self.groups.iter().map(|g| g.sizes.bounds().1).fold(0.0, f64::max);
+                    let wall_poses: Vec<(&Wall, screwdem::walls::WallPose)> =
+                        sim.walls.iter().zip(poses.iter().copied()).collect();
+                    let mut obstacles = Obstacles::new(2.0 * r_max, &self.settings.domain, &wall_poses);
+                    for (x, r) in sim.particles.position.iter().zip(&sim.particles.radius) {
+                        obstacles.add(*x, *r);
+                    }
+                    let mut rng = sim.rng.clone();
+                    let spots = pour(region, *count, &group.sizes, &mut obstacles, &mut rng, *max_attempts)
+                        .map_err(|e| ctx.err(&group.path.key("pour"), e.to_string()))?;
+                    drop(obstacles);
+                    drop(wall_poses);
+                    sim.rng = rng;
+                    spots.into_iter().map(|(x, r)| make(x, group.velocity, group.angular_velocity, r)).collect()
+                }
+            };
+            for p in placed {
+                sim.insert(p);
+            }
+        }
+        let total = sim.particles.len() as u64;
+        if let Some(bad) = self.output.trajectory_ids.iter().find(|&&id| id >= total) {
+            return Err(ctx.err(
+                &KeyPath::root().key("output").key("trajectory").key("ids"),
+                format!(
+                    "id {bad} does not exist: the scenario creates {total} particles, ids 0..{}",
+                    total.saturating_sub(1)
+                ),
+            ));
+        }
+        Ok(sim)
+    }
+}
+
+/// Rewords serde's messages for people who write files, not Rust.
+fn improve_serde_message(message: &str) -> String {
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        if let Some((field, expected)) = rest.split_once("`, expected ") {
+            let candidates: Vec<&str> = expected
+                .split(|c: char| c == '`')
+                .filter(|s| !s.trim().is_empty() && !s.contains(',') && !s.contains(" or "))
+                .collect();
+            let hint = did_you_mean(field, candidates.iter().copied());
+            return format!("unknown key `{field}`{hint}; valid keys here: {}", expected.replace("one of ", ""));
+        }
+    }
+    if let Some(rest) = message.strip_prefix("unknown variant `") {
+        if let Some((variant, expected)) = rest.split_once("`, expected ") {
+            let candidates: Vec<&str> = expected
+                .split('`')
+                .filter(|s| !s.trim().is_empty() && !s.contains(',') && !s.contains(" or "))
+                .collect();
+            let hint = did_you_mean(variant, candidates.iter().copied());
+            return format!("unknown model `{variant}`{hint}; valid: {}", expected.replace("one of ", ""));
+        }
+    }
+    message.to_string()
+}
+
+/// The dotted key whose value contains byte `span.start`, recovered from the text.
+fn key_at(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+    let Some(span) = span else { return "(file)".into() };
+    let start = span.start.min(text.len());
+    let line_start = text[..start].rfind('\n').map_or(0, |k| k + 1);
+    let line_end = text[start..].find('\n').map_or(text.len(), |k| start + k);
+    let line = text[line_start..line_end].trim();
+    let table = text[..line_start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').to_string());
+    let key =
+        if line.starts_with('[') { String::new() } else { line.split('=').next().unwrap_or("").trim().to_string() };
+    match (table, key.is_empty()) {
+        (Some(t), false) if !line.starts_with('[') => format!("{t}.{key}"),
+        (Some(t), _) => t,
+        (None, false) => key,
+        (None, true) => "(file)".into(),
+    }
+}
+
+fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
+    let root = KeyPath::root();
+    if raw.version != 1 {
+        return Err(
+            ctx.err(&root.key("version"), format!("got {}; this screwdem reads scenario version 1", raw.version))
+        );
+    }
+    let time = root.key("time");
+    let dt = ctx.positive(&time.key("dt"), raw.time.dt, "s")?;
+    let duration = ctx.positive(&time.key("duration"), raw.time.duration, "s")?;
+    let mut warnings = Vec::new();
+
+    // Materials.
+    let mut materials: Vec<Material> = Vec::new();
+    for (k, m) in raw.materials.iter().enumerate() {
+        let p = root.key("material").index(k);
+        if m.name.trim().is_empty() {
+            return Err(ctx.err(&p.key("name"), "a material needs a non-empty name"));
+        }
+        if materials.iter().any(|x| x.name == m.name) {
+            return Err(
+                ctx.err(&p.key("name"), format!("material `{}` is defined twice; names must be unique", m.name))
+            );
+        }
+        let density = ctx.positive(&p.key("density"), m.density, "kg/m³")?;
+        let youngs_modulus = m.youngs_modulus.map(|e| ctx.positive(&p.key("youngs_modulus"), e, "Pa")).transpose()?;
+        if let Some(nu) = m.poisson_ratio {
+            if !(nu > -1.0 && nu < 0.5) {
+                return Err(
+                    ctx.err(&p.key("poisson_ratio"), format!("got {nu}; Poisson's ratio must satisfy −1 < ν < 0.5"))
+                );
+            }
+        }
+        materials.push(Material { name: m.name.clone(), density, youngs_modulus, poisson_ratio: m.poisson_ratio });
+    }
+    if materials.is_empty() {
+        return Err(ctx.err(
+            &root,
+            "no [[material]] defined: add at least one, e.g. [[material]] name = \"glass\" density = 2500.0",
+        ));
+    }
+    let material_id = |path: &KeyPath, name: &str| -> Result<MaterialId, ScenarioError> {
+        materials.iter().position(|m| m.name == name).map(|k| k as MaterialId).ok_or_else(|| {
+            let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+            ctx.err(
+                path,
+                format!(
+                    "unknown material `{name}`{}; defined materials: {}",
+                    did_you_mean(name, known.iter().copied()),
+                    known.join(", ")
+                ),
+            )
+        })
+    };
+
+    // Particle groups (sizes first: time-step checks need the smallest particles).
+    let mut groups = Vec::new();
+    for (k, g) in raw.particles.iter().enumerate() {
+        groups.push(particle_group(ctx, &root.key("particles").index(k), g, &material_id)?);
+    }
+
+    // Walls.
+    let mut walls: Vec<WallSpec> = Vec::new();
+    for (k, w) in raw.walls.iter().enumerate() {
+        let p = root.key("wall").index(k);
+        if walls.iter().any(|x| x.name == w.name) {
+            return Err(ctx.err(&p.key("name"), format!("wall `{}` is defined twice; names must be unique", w.name)));
+        }
+        walls.push(wall(ctx, &p, w, &material_id)?);
+    }
+    if walls.len() > u16::MAX as usize {
+        return Err(ctx.err(&root.key("wall"), format!("{} walls; at most {} are supported", walls.len(), u16::MAX)));
+    }
+
+    // Contact laws.
+    let mut laws: Vec<NamedLaw> = Vec::new();
+    for (k, c) in raw.contacts.iter().enumerate() {
+        let p = root.key("contact").index(k);
+        let a = material_id(&p.key("materials").index(0), &c.materials[0])?;
+        let b = material_id(&p.key("materials").index(1), &c.materials[1])?;
+        if laws.iter().any(|l| (l.materials == [a, b]) || (l.materials == [b, a])) {
+            return Err(ctx.err(
+                &p.key("materials"),
+                format!(
+                    "the pair {}–{} already has a contact law; give each pair once",
+                    c.materials[0], c.materials[1]
+                ),
+            ));
+        }
+        let law = contact_law(ctx, &p, c, &materials[a as usize], &materials[b as usize])?;
+        laws.push(NamedLaw { materials: [a, b], law });
+    }
+    let used_particle_materials: Vec<MaterialId> = {
+        let mut v: Vec<MaterialId> = groups.iter().map(|g| g.material).collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    let has_law = |a: MaterialId, b: MaterialId| laws.iter().any(|l| l.materials == [a, b] || l.materials == [b, a]);
+    for (ia, &a) in used_particle_materials.iter().enumerate() {
+        for &b in &used_particle_materials[ia..] {
+            if !has_law(a, b) {
+                return Err(missing_law(ctx, &materials, a, b));
+            }
+        }
+        for w in &walls {
+            if !has_law(a, w.material) {
+                return Err(missing_law(ctx, &materials, a, w.material));
+            }
+        }
+    }
+    // Pairs no particle can form still need an entry for the engine's complete table: reuse any
+    // law (it is never evaluated).
+    let mut complete = laws.clone();
+    if let Some(any) = laws.first().map(|l| l.law) {
+        for a in 0..materials.len() as MaterialId {
+            for b in a..materials.len() as MaterialId {
+                if !has_law(a, b) {
+                    complete.push(NamedLaw { materials: [a, b], law: any });
+                }
+            }
+        }
+    } else if !groups.is_empty() {
+        return Err(ctx.err(&root, "no [[contact]] law defined: particles need one per material pair they can form"));
+    }
+
+    // Domain.
+    let domain = match &raw.domain {
+        None => Domain::default(),
+        Some(d) => {
+            let p = root.key("domain");
+            let (min, max) = (ctx.finite3(&p.key("min"), d.min)?, ctx.finite3(&p.key("max"), d.max)?);
+            if !min.cmplt(max).all() {
+                return Err(ctx.err(
+                    &p.key("max"),
+                    format!("got max {:?} with min {:?}; max must exceed min on every axis", d.max, d.min),
+                ));
+            }
+            let mut periodic = [false; 3];
+            for (k, axis) in d.periodic.iter().enumerate() {
+                let a = match axis.as_str() {
+                    "x" => 0,
+                    "y" => 1,
+                    "z" => 2,
+                    other => {
+                        return Err(ctx.err(
+                            &p.key("periodic").index(k),
+                            format!("got \"{other}\"; periodic axes are \"x\", \"y\" or \"z\""),
+                        ));
+                    }
+                };
+                if periodic[a] {
+                    return Err(ctx.err(&p.key("periodic").index(k), format!("axis \"{axis}\" is listed twice")));
+                }
+                periodic[a] = true;
+            }
+            Domain { bounds: Some((min, max)), periodic }
+        }
+    };
+
+    // Physics settings.
+    let phys = root.key("physics");
+    let gravity = match raw.physics.gravity {
+        Some(g) => ctx.finite3(&phys.key("gravity"), g)?,
+        None => DVec3::new(0.0, -9.81, 0.0),
+    };
+    let r_max = groups.iter().map(|g| g.sizes.bounds().1).fold(0.0, f64::max);
+    let skin = match raw.physics.skin {
+        Some(s) => ctx.positive(&phys.key("skin"), s, "m")?,
+        None if r_max > 0.0 => 0.4 * r_max,
+        None => 1e-3,
+    };
+    let reference_speed = match raw.physics.reference_speed {
+        Some(v) => ctx.positive(&phys.key("reference_speed"), v, "m/s")?,
+        None => 1.0,
+    };
+    let settings = Settings { dt, gravity, skin, domain, resort_every: 4 };
+    if domain.any_periodic() {
+        let cutoff = 2.0 * r_max + skin;
+        let lengths = domain.lengths();
+        for a in 0..3 {
+            if domain.periodic[a] && lengths[a] <= 2.0 * cutoff {
+                return Err(ctx.err(&root.key("domain").key("max"), format!("the periodic length along {} is {} m; it must exceed twice the pair cutoff 2·R_max + skin = {cutoff} m", ["x", "y", "z"][a], lengths[a])));
+            }
+        }
+    }
+
+    // Sinks.
+    let mut sinks: Vec<Sink> = Vec::new();
+    for (k, s) in raw.sinks.iter().enumerate() {
+        let p = root.key("sink").index(k);
+        if sinks.iter().any(|x| x.name == s.name) {
+            return Err(ctx.err(&p.key("name"), format!("sink `{}` is defined twice; names must be unique", s.name)));
+        }
+        sinks.push(Sink { name: s.name.clone(), region: region(ctx, &p.key("region"), &s.region)? });
+    }
+
+    // Outputs.
+    let out = root.key("output");
+    let interval = match raw.output.interval {
+        Some(i) => ctx.positive(&out.key("interval"), i, "s")?,
+        None => duration / 100.0,
+    };
+    let (trajectory_ids, trajectory_interval) = match &raw.output.trajectory {
+        Some(t) => (
+            t.ids.clone(),
+            t.interval
+                .map(|i| ctx.positive(&out.key("trajectory").key("interval"), i, "s"))
+                .transpose()?
+                .unwrap_or(0.0),
+        ),
+        None => (Vec::new(), 0.0),
+    };
+    let vtk_interval =
+        raw.output.vtk.as_ref().map(|v| ctx.positive(&out.key("vtk").key("interval"), v.interval, "s")).transpose()?;
+    let output = OutputSpec { interval, trajectory_ids, trajectory_interval, vtk_interval };
+
+    // Time-step checks for every law particles can form.
+    let mut timings = Vec::new();
+    let smallest_mass = |m: MaterialId| -> Option<f64> {
+        groups
+            .iter()
+            .filter(|g| g.material == m)
+            .map(|g| sphere_mass(g.sizes.bounds().0, materials[m as usize].density))
+            .reduce(f64::min)
+    };
+    let smallest_radius =
+        |m: MaterialId| groups.iter().filter(|g| g.material == m).map(|g| g.sizes.bounds().0).reduce(f64::min);
+    for (k, l) in laws.iter().enumerate() {
+        let [a, b] = l.materials;
+        let wall_pair = |m: MaterialId| walls.iter().any(|w| w.material == m);
+        let mut cases: Vec<(f64, f64, &str)> = Vec::new();
+        if let (Some(ma), Some(mb)) = (smallest_mass(a), smallest_mass(b)) {
+            let (ra, rb) = (smallest_radius(a).unwrap_or(0.0), smallest_radius(b).unwrap_or(0.0));
+            cases.push((ma * mb / (ma + mb), ra * rb / (ra + rb), "particle–particle"));
+        }
+        for (pm, wm) in [(a, b), (b, a)] {
+            if let Some(m) = smallest_mass(pm) {
+                if wall_pair(wm) {
+                    cases.push((m, smallest_radius(pm).unwrap_or(0.0), "particle–wall"));
+                }
+            }
+        }
+        for (m_eff, r_eff, kind) in cases {
+            let duration_c = l.law.contact_duration(m_eff, r_eff, reference_speed);
+            let limit = l.law.stability_limit(m_eff, r_eff, reference_speed);
+            let pair = format!("{}–{} ({kind})", materials[a as usize].name, materials[b as usize].name);
+            if dt >= limit {
+                return Err(ctx.err(&time.key("dt"), format!(
+                    "got {dt:e} s, above the stability limit {limit:.3e} s of the {pair} contact (2·√(m*/k_max) with the smallest particles); use dt ≤ {:.3e} s (about 1/50 of the contact duration {duration_c:.3e} s)", duration_c / 50.0
+                )));
+            }
+            let steps = duration_c / dt;
+            if steps < 10.0 {
+                warnings.push(format!("contact [[contact]] #{k} {pair}: only {steps:.1} steps per contact (t_c = {duration_c:.3e} s); results will be inaccurate, use dt ≤ {:.3e} s", duration_c / 50.0));
+            }
+            timings.push(ContactTiming {
+                pair,
+                m_eff,
+                duration: duration_c,
+                stability_limit: limit,
+                steps_per_contact: steps,
+            });
+        }
+    }
+
+    let name = raw.name.clone().unwrap_or_else(|| {
+        std::path::Path::new(ctx.file).file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
+    });
+    Ok(Scenario {
+        file: ctx.file.to_string(),
+        source_text: ctx.text.to_string(),
+        name,
+        seed: raw.seed.unwrap_or(1),
+        duration,
+        settings,
+        materials,
+        laws: complete,
+        walls,
+        groups,
+        sinks,
+        output,
+        reference_speed,
+        timings,
+        warnings,
+    })
+}
+
+fn missing_law(ctx: &Ctx, materials: &[Material], a: MaterialId, b: MaterialId) -> ScenarioError {
+    let (na, nb) = (&materials[a as usize].name, &materials[b as usize].name);
+    ctx.err(&KeyPath::root().key("contact"), format!(
+        "no contact law for the material pair {na}–{nb}, which particles can form; add [[contact]] materials = [\"{na}\", \"{nb}\"] with a normal model"
+    ))
+}
+
+fn particle_group(
+    ctx: &Ctx,
+    p: &KeyPath,
+    g: &RawParticles,
+    material_id: &dyn Fn(&KeyPath, &str) -> Result<MaterialId, ScenarioError>,
+) -> Result<ParticleGroup, ScenarioError> {
+    let material = material_id(&p.key("material"), &g.material)?;
+    let sizes = match (&g.radius, &g.size) {
+        (Some(r), None) => Some(SizeDistribution::Fixed(ctx.positive(&p.key("radius"), *r, "m")?)),
+        (None, Some(s)) => Some(size_distribution(ctx, &p.key("size"), s)?),
+        (None, None) => None,
+        (Some(_), Some(_)) => return Err(ctx.err(&p.key("size"), "give either `radius` or `size`, not both")),
+    };
+    let velocity = g.velocity.map(|v| ctx.finite3(&p.key("velocity"), v)).transpose()?.unwrap_or(DVec3::ZERO);
+    let angular_velocity =
+        g.angular_velocity.map(|v| ctx.finite3(&p.key("angular_velocity"), v)).transpose()?.unwrap_or(DVec3::ZERO);
+    let temperature_c = g.temperature.unwrap_or(25.0);
+    if !(temperature_c > -CELSIUS_TO_KELVIN && temperature_c.is_finite()) {
+        return Err(
+            ctx.err(&p.key("temperature"), format!("got {temperature_c} °C; must be above absolute zero (−273.15 °C)"))
+        );
+    }
+    let (placement, sizes) = match (&g.explicit, &g.lattice, &g.pour) {
+        (Some(list), None, None) => {
+            if list.is_empty() {
+                return Err(ctx.err(
+                    &p.key("explicit"),
+                    "the list is empty; give at least one { position = [x, y, z], radius = r }",
+                ));
+            }
+            let mut items = Vec::new();
+            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+            for (k, e) in list.iter().enumerate() {
+                let q = p.key("explicit").index(k);
+                let r = match (e.radius, &sizes) {
+                    (Some(r), _) => ctx.positive(&q.key("radius"), r, "m")?,
+                    (None, Some(SizeDistribution::Fixed(r))) => *r,
+                    _ => {
+                        return Err(ctx.err(
+                            &q,
+                            "this particle has no `radius`, and the group gives no fixed `radius` to fall back on",
+                        ));
+                    }
+                };
+                lo = lo.min(r);
+                hi = hi.max(r);
+                items.push((
+                    ctx.finite3(&q.key("position"), e.position)?,
+                    e.velocity.map(|v| ctx.finite3(&q.key("velocity"), v)).transpose()?.unwrap_or(velocity),
+                    e.angular_velocity
+                        .map(|v| ctx.finite3(&q.key("angular_velocity"), v))
+                        .transpose()?
+                        .unwrap_or(angular_velocity),
+                    r,
+                ));
+            }
+            let sizes =
+                if lo == hi { SizeDistribution::Fixed(lo) } else { SizeDistribution::Uniform { min: lo, max: hi } };
+            (Placement::Explicit(items), sizes)
+        }
+        (None, Some(l), None) => {
+            let q = p.key("lattice");
+            let sizes = sizes.ok_or_else(|| ctx.err(p, "a lattice needs `radius = r` or a `size` distribution"))?;
+            let (min, max) = (ctx.finite3(&q.key("min"), l.min)?, ctx.finite3(&q.key("max"), l.max)?);
+            if !min.cmplt(max).all() {
+                return Err(ctx.err(
+                    &q.key("max"),
+                    format!("got max {:?} with min {:?}; max must exceed min on every axis", l.max, l.min),
+                ));
+            }
+            let spacing = ctx.positive(&q.key("spacing"), l.spacing, "m")?;
+            let d_max = 2.0 * sizes.bounds().1;
+            if spacing < d_max {
+                return Err(ctx.err(&q.key("spacing"), format!("got {spacing} m; the pitch must be at least the largest diameter {d_max} m so neighbours do not overlap")));
+            }
+            if l.count == Some(0) {
+                return Err(ctx.err(&q.key("count"), "got 0; give a positive count or leave it out to fill the box"));
+            }
+            (Placement::Lattice { min, max, spacing, count: l.count }, sizes)
+        }
+        (None, None, Some(pr)) => {
+            let q = p.key("pour");
+            let sizes = sizes.ok_or_else(|| ctx.err(p, "a pour needs `radius = r` or a `size` distribution"))?;
+            if pr.count == 0 {
+                return Err(ctx.err(&q.key("count"), "got 0; a pour needs a positive count"));
+            }
+            let region = region(ctx, &q.key("region"), &pr.region)?;
+            let r_max = sizes.bounds().1;
+            let solid = pr.count as f64 * 4.0 / 3.0 * PI * r_max.powi(3);
+            if solid > 0.45 * region.volume() {
+                return Err(ctx.err(&q.key("count"), format!(
+                    "{} particles of radius up to {r_max} m would fill {:.0} % of the region; random placement needs below about 45 %: enlarge the region or pour fewer",
+                    pr.count, 100.0 * solid / region.volume()
+                )));
+            }
+            let max_attempts = pr.max_attempts.unwrap_or(1000).max(1);
+            (Placement::Pour { region, count: pr.count, max_attempts }, sizes)
+        }
+        _ => {
+            return Err(
+                ctx.err(p, "give exactly one placement: `explicit = [...]`, `lattice = { ... }` or `pour = { ... }`")
+            );
+        }
+    };
+    Ok(ParticleGroup {
+        material,
+        placement,
+        sizes,
+        velocity,
+        angular_velocity,
+        temperature: temperature_c + CELSIUS_TO_KELVIN,
+        tracer: g.tracer.unwrap_or(0),
+        frozen: g.frozen.unwrap_or(false),
+        path: p.clone(),
+    })
+}
+
+fn size_distribution(ctx: &Ctx, p: &KeyPath, s: &RawSize) -> Result<SizeDistribution, ScenarioError> {
+    Ok(match s {
+        RawSize::Uniform { min, max } => {
+            let min = ctx.positive(&p.key("min"), *min, "m")?;
+            if !(*max >= min && max.is_finite()) {
+                return Err(ctx.err(&p.key("max"), format!("got {max} m; must be ≥ min = {min} m")));
+            }
+            SizeDistribution::Uniform { min, max: *max }
+        }
+        RawSize::Normal { mean, std, min, max } => {
+            let mean = ctx.positive(&p.key("mean"), *mean, "m")?;
+            let std = ctx.non_negative(&p.key("std"), *std, "the standard deviation")?;
+            let lo = min.unwrap_or(mean - 3.0 * std);
+            let hi = max.unwrap_or(mean + 3.0 * std);
+            if !(lo > 0.0) {
+                return Err(ctx.err(&p.key(if min.is_some() { "min" } else { "std" }), format!("the smallest radius would be {lo} m; give `min` > 0 or a smaller std (default truncation is mean ± 3 std)")));
+            }
+            if !(hi >= lo) || !(lo <= mean + 3.0 * std && hi >= mean - 3.0 * std) {
+                return Err(ctx.err(
+                    &p.key("max"),
+                    format!("the truncation range [{lo}, {hi}] m must be non-empty and overlap mean ± 3 std"),
+                ));
+            }
+            SizeDistribution::Normal { mean, std, min: lo, max: hi }
+        }
+        RawSize::Discrete { radii, fractions } => {
+            if radii.is_empty() || radii.len() != fractions.len() {
+                return Err(ctx.err(
+                    &p.key("fractions"),
+                    format!(
+                        "got {} radii and {} fractions; give one fraction per radius (at least one)",
+                        radii.len(),
+                        fractions.len()
+                    ),
+                ));
+            }
+            for (k, r) in radii.iter().enumerate() {
+                ctx.positive(&p.key("radii").index(k), *r, "m")?;
+            }
+            for (k, f) in fractions.iter().enumerate() {
+                ctx.non_negative(&p.key("fractions").index(k), *f, "a fraction")?;
+            }
+            let sum: f64 = fractions.iter().sum();
+            if (sum - 1.0).abs() > 1e-6 {
+                return Err(
+                    ctx.err(&p.key("fractions"), format!("the fractions sum to {sum}; number fractions must sum to 1"))
+                );
+            }
+            SizeDistribution::Discrete { radii: radii.clone(), fractions: fractions.clone() }
+        }
+    })
+}
+
+fn wall(
+    ctx: &Ctx,
+    p: &KeyPath,
+    w: &RawWall,
+    material_id: &dyn Fn(&KeyPath, &str) -> Result<MaterialId, ScenarioError>,
+) -> Result<WallSpec, ScenarioError> {
+    let material = material_id(&p.key("material"), &w.material)?;
+    let given =
+        [w.plane.is_some(), w.polygon.is_some(), w.cylinder.is_some(), w.cone.is_some()].iter().filter(|&&b| b).count();
+    if given != 1 {
+        return Err(ctx.err(
+            p,
+            format!(
+                "wall `{}` gives {given} shapes; give exactly one of `plane`, `polygon`, `cylinder`, `cone`",
+                w.name
+            ),
+        ));
+    }
+    let shape = if let Some(pl) = &w.plane {
+        let q = p.key("plane");
+        WallShape::Plane(Plane::new(
+            ctx.finite3(&q.key("point"), pl.point)?,
+            ctx.direction(&q.key("normal"), pl.normal)?,
+        ))
+    } else if let Some(pg) = &w.polygon {
+        let q = p.key("polygon");
+        let vertices: Vec<DVec3> = pg
+            .vertices
+            .iter()
+            .enumerate()
+            .map(|(k, v)| ctx.finite3(&q.key("vertices").index(k), *v))
+            .collect::<Result<_, _>>()?;
+        WallShape::Polygon(Polygon::new(&vertices).map_err(|e| ctx.err(&q.key("vertices"), e.to_string()))?)
+    } else if let Some(c) = &w.cylinder {
+        let q = p.key("cylinder");
+        let radius = ctx.positive(&q.key("radius"), c.radius, "m")?;
+        let side = side(ctx, &q.key("side"), &c.side)?;
+        let r = Revolution::cylinder(
+            ctx.finite3(&q.key("center"), c.center)?,
+            ctx.direction(&q.key("axis"), c.axis)?,
+            radius,
+            c.start,
+            c.end,
+            side,
+        )
+        .map_err(|e| ctx.err(&q.key("end"), e.to_string()))?;
+        WallShape::Revolution(r)
+    } else {
+        let c = w.cone.as_ref().expect("exactly one shape checked above");
+        let q = p.key("cone");
+        ctx.non_negative(&q.key("radius_start"), c.radius_start, "a radius")?;
+        ctx.non_negative(&q.key("radius_end"), c.radius_end, "a radius")?;
+        let side = side(ctx, &q.key("side"), &c.side)?;
+        let r = Revolution::frustum(
+            ctx.finite3(&q.key("center"), c.center)?,
+            ctx.direction(&q.key("axis"), c.axis)?,
+            c.start,
+            c.radius_start,
+            c.end,
+            c.radius_end,
+            side,
+        )
+        .map_err(|e| ctx.err(&q.key("end"), e.to_string()))?;
+        WallShape::Revolution(r)
+    };
+    let rotation = match &w.rotation {
+        None => None,
+        Some(r) => {
+            let q = p.key("rotation");
+            let rate = match (r.rpm, r.rate) {
+                (Some(rpm), None) if rpm.is_finite() => rpm * 2.0 * PI / 60.0,
+                (None, Some(rate)) if rate.is_finite() => rate,
+                _ => return Err(ctx.err(&q, "give exactly one finite `rpm` (rev/min) or `rate` (rad/s)")),
+            };
+            Some(Rotation {
+                origin: ctx.finite3(&q.key("origin"), r.origin)?,
+                axis: ctx.direction(&q.key("axis"), r.axis)?,
+                rate,
+            })
+        }
+    };
+    let temperature = match w.temperature {
+        Some(t) if t > -CELSIUS_TO_KELVIN && t.is_finite() => Some(t + CELSIUS_TO_KELVIN),
+        Some(t) => {
+            return Err(ctx.err(&p.key("temperature"), format!("got {t} °C; must be above absolute zero (−273.15 °C)")));
+        }
+        None => None,
+    };
+    let active_from = w.active_from.unwrap_or(f64::NEG_INFINITY);
+    let active_until = w.active_until.unwrap_or(f64::INFINITY);
+    if !(active_from < active_until) {
+        return Err(ctx.err(
+            &p.key("active_until"),
+            format!("got active_until {active_until} s ≤ active_from {active_from} s; the wall would never act"),
+        ));
+    }
+    let spec = WallSpec { name: w.name.clone(), material, shape, rotation, temperature, active_from, active_until };
+    if spec.build().sweep_speed().is_none() {
+        return Err(ctx.err(
+            &p.key("rotation"),
+            "an infinite plane may only rotate about its own normal; use a polygon for a turning flat wall",
+        ));
+    }
+    Ok(spec)
+}
+
+fn contact_law(
+    ctx: &Ctx,
+    p: &KeyPath,
+    c: &RawContact,
+    a: &Material,
+    b: &Material,
+) -> Result<ContactLaw, ScenarioError> {
+    let np = p.key("normal");
+    let need = |m: &Material, what: &str, v: Option<f64>| -> Result<f64, ScenarioError> {
+        v.ok_or_else(|| {
+            ctx.err(
+                &np.key("model"),
+                format!("this model needs `{what}` on material `{}`; add it to its [[material]] table", m.name),
+            )
+        })
+    };
+    let (normal, k1, kn_linear, beta_normal) = match &c.normal {
+        RawNormal::WaltonBraun { k1, restitution, k2, s } => {
+            let k1 = ctx.positive(&np.key("k1"), *k1, "N/m")?;
+            let unloading = match (restitution, k2, s) {
+                (Some(e), None, None) => {
+                    let e = ctx.restitution(&np.key("restitution"), *e)?;
+                    Unloading::Constant { k2: k1 / (e * e) }
+                }
+                (None, Some(k2), None) => {
+                    if !(*k2 >= k1 && k2.is_finite()) {
+                        return Err(ctx.err(&np.key("k2"), format!("got {k2} N/m; the unloading stiffness must be ≥ k1 = {k1} N/m")));
+                    }
+                    Unloading::Constant { k2: *k2 }
+                }
+                (None, None, Some(s)) => Unloading::ForceDependent { s: ctx.non_negative(&np.key("s"), *s, "S (1/m)")? },
+                _ => return Err(ctx.err(&np, "give exactly one of `restitution` (0 < e ≤ 1, K2 = K1/e²), `k2` (N/m, ≥ k1) or `s` (1/m, K2 = K1 + S·F_max)")),
+            };
+            (NormalModel::WaltonBraun { k1, unloading }, Some(k1), None, 0.0)
+        }
+        RawNormal::Hertz { restitution } => {
+            let (ea, na) = (need(a, "youngs_modulus", a.youngs_modulus)?, need(a, "poisson_ratio", a.poisson_ratio)?);
+            let (eb, nb) = (need(b, "youngs_modulus", b.youngs_modulus)?, need(b, "poisson_ratio", b.poisson_ratio)?);
+            let e_star = 1.0 / ((1.0 - na * na) / ea + (1.0 - nb * nb) / eb);
+            let e = ctx.restitution(&np.key("restitution"), restitution.unwrap_or(1.0))?;
+            let beta = damping_beta(e);
+            (NormalModel::Hertz { effective_modulus: e_star, beta }, None, None, beta)
+        }
+        RawNormal::Linear { kn, damping } => {
+            let kn = ctx.positive(&np.key("kn"), *kn, "N/m")?;
+            let damping = ctx.non_negative(&np.key("damping"), damping.unwrap_or(0.0), "γ_n (1/s)")?;
+            (NormalModel::Linear { kn, damping }, None, Some((kn, damping)), 0.0)
+        }
+    };
+    let tp = p.key("tangential");
+    let tangential = match &c.tangential {
+        None | Some(RawTangential::None {}) => TangentialModel::None,
+        Some(RawTangential::Walton { friction, kt0 }) => {
+            let friction = ctx.non_negative(&tp.key("friction"), *friction, "friction")?;
+            let kt0 = match kt0 {
+                Some(k) => ctx.positive(&tp.key("kt0"), *k, "N/m")?,
+                None => {
+                    let k = k1.or(kn_linear.map(|x| x.0)).ok_or_else(|| {
+                        ctx.err(
+                            &tp,
+                            "give `kt0` (N/m): the default 2(1−ν)/(2−ν)·K1 needs a Walton–Braun or linear normal model",
+                        )
+                    })?;
+                    let nu = match (a.poisson_ratio, b.poisson_ratio) {
+                        (Some(x), Some(y)) => 0.5 * (x + y),
+                        (Some(x), None) | (None, Some(x)) => x,
+                        (None, None) => return Err(ctx.err(&tp, format!("give `kt0` (N/m), or `poisson_ratio` on material `{}` for the default kt0 = 2(1−ν)/(2−ν)·K1", a.name))),
+                    };
+                    k * 2.0 * (1.0 - nu) / (2.0 - nu)
+                }
+            };
+            TangentialModel::Walton { kt0, friction }
+        }
+        Some(RawTangential::History { friction, kt, damping }) => {
+            let friction = ctx.non_negative(&tp.key("friction"), *friction, "friction")?;
+            let kt = match kt {
+                Some(k) => ctx.positive(&tp.key("kt"), *k, "N/m")?,
+                None => kn_linear.map(|x| 2.0 / 7.0 * x.0).or(k1.map(|k| 2.0 / 7.0 * k)).ok_or_else(|| {
+                    ctx.err(&tp, "give `kt` (N/m): the default 2/7·kn needs a linear or Walton–Braun normal model")
+                })?,
+            };
+            let gamma = match damping {
+                Some(g) => ctx.non_negative(&tp.key("damping"), *g, "γ_t (1/s)")?,
+                None => kn_linear.map_or(0.0, |x| 0.5 * x.1),
+            };
+            TangentialModel::History {
+                stiffness: SpringStiffness::Constant { kt },
+                damping: SpringDamping::Mass { gamma },
+                friction,
+            }
+        }
+        Some(RawTangential::Mindlin { friction }) => {
+            let friction = ctx.non_negative(&tp.key("friction"), *friction, "friction")?;
+            let (ea, na) = (need(a, "youngs_modulus", a.youngs_modulus)?, need(a, "poisson_ratio", a.poisson_ratio)?);
+            let (eb, nb) = (need(b, "youngs_modulus", b.youngs_modulus)?, need(b, "poisson_ratio", b.poisson_ratio)?);
+            let g_star = 1.0 / (2.0 * (2.0 - na) * (1.0 + na) / ea + 2.0 * (2.0 - nb) * (1.0 + nb) / eb);
+            TangentialModel::History {
+                stiffness: SpringStiffness::Mindlin { effective_shear_modulus: g_star },
+                damping: SpringDamping::Restitution { beta: beta_normal },
+                friction,
+            }
+        }
+    };
+    Ok(ContactLaw { normal, tangential })
+}
