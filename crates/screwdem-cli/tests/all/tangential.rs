@@ -155,6 +155,9 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
             }
             assert!(steps < 100_000, "{name}: tangential force never built up");
         }
+        // Stop sliding (one evaluation at rest, so no dashpot force remains in T).
+        p.velocity[0] = DVec3::ZERO;
+        pair_forces(&mut pairs, &p, &table, &domain, dt);
         // Body frame: centre of mass at the origin.
         let masses = [p.mass[0], p.mass[1]];
         let com = (masses[0] * p.position[0] + masses[1] * p.position[1]) / (masses[0] + masses[1]);

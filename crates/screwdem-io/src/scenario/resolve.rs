@@ -407,7 +407,18 @@ fn improve_serde_message(message: &str) -> String {
             return format!("unknown model `{variant}`{hint}; valid: {}", expected.replace("one of ", ""));
         }
     }
-    message.to_string()
+    let mut m = message.to_string();
+    for (rust, plain) in [
+        ("expected usize", "expected a whole number ≥ 0"),
+        ("expected u64", "expected a whole number ≥ 0"),
+        ("expected u32", "expected a whole number ≥ 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected f64", "expected a number"),
+        ("expected a boolean", "expected true or false"),
+    ] {
+        m = m.replace(rust, plain);
+    }
+    m
 }
 
 /// The dotted key whose value contains byte `span.start`, recovered from the text.
