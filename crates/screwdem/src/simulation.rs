@@ -378,6 +378,19 @@ impl Simulation {
         let saved_pairs = self.pairs.saved(&self.particles.id);
         let saved_walls = self.wall_contacts.saved(&self.particles.id);
 
+        // Particles found inside a wall's solid or outside the space it encloses have escaped.
+        let walls = &self.walls;
+        let poses = &self.ws.poses;
+        let positions = &self.particles.position;
+        let pending = &self.ws.pending_removal;
+        let escaped: Vec<(usize, Removal)> = (0..positions.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .filter(|&s| walls.iter().zip(poses).any(|(w, pose)| w.escaped(pose, positions[s])))
+            .filter(|s| !pending.iter().any(|(k, _)| k == s))
+            .map(|s| (s, Removal::Escaped))
+            .collect();
+        self.ws.pending_removal.extend(escaped);
         if !self.ws.pending_removal.is_empty() {
             let mut keep = vec![true; self.particles.len()];
             for &(s, why) in &self.ws.pending_removal {

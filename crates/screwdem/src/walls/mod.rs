@@ -8,10 +8,14 @@
 mod plane;
 mod polygon;
 mod revolution;
+pub mod housing;
+pub mod screw;
 
 pub use plane::Plane;
 pub use polygon::Polygon;
 pub use revolution::{Revolution, Side};
+pub use housing::{Housing, HousingDimensions};
+pub use screw::{Screw, ScrewDimensions};
 
 use crate::particles::MaterialId;
 use glam::{DQuat, DVec3};
@@ -87,6 +91,13 @@ pub trait WallGeometry: Send + Sync + std::fmt::Debug {
 
     /// Short human-readable kind ("plane", "cylinder", …).
     fn kind(&self) -> &'static str;
+
+    /// True when a particle centre at `p` (body frame) has left the space this wall encloses,
+    /// or entered the solid it bounds: the particle has escaped and is removed as lost.
+    /// Walls that enclose nothing keep the default (never).
+    fn escaped(&self, _p: DVec3) -> bool {
+        false
+    }
 }
 
 /// Rigid rotation of a wall about a fixed axis at a constant rate.
@@ -188,6 +199,12 @@ impl Wall {
                 active,
             },
         }
+    }
+
+    /// True when a particle centre at world point `p` has escaped through this wall
+    /// (see [`WallGeometry::escaped`]).
+    pub fn escaped(&self, pose: &WallPose, p: DVec3) -> bool {
+        pose.active && self.geometry.escaped(pose.origin + pose.to_body * (p - pose.origin))
     }
 
     /// Upper bound of the wall surface's speed (m/s), for the neighbour-list trigger.
