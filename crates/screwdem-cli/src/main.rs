@@ -256,6 +256,7 @@ fn print_check(s: &Scenario) {
                 count.map_or("lattice (fills box)".to_string(), |c| format!("up to {c} on a lattice"))
             }
             Placement::Pour { count, .. } => format!("{count} poured"),
+            Placement::Fill { count, .. } => format!("{count} filled into the channel"),
         };
         println!(
             "  particles[{k}]: {count}, material {}, radius {r_lo:.4e}–{r_hi:.4e} m, mass {:.4e}–{:.4e} kg",
@@ -263,6 +264,29 @@ fn print_check(s: &Scenario) {
             mass(r_lo),
             mass(r_hi)
         );
+    }
+    if let Some(e) = &s.extruder {
+        println!(
+            "  extruder: D = {} m, H = {} m, lead {} m, {} start(s), helix angle at barrel {:.2}°, axial flight width {:.4e} m, channel width {:.4e} m",
+            e.barrel_diameter,
+            e.channel_depth,
+            e.lead,
+            e.starts,
+            e.helix_angle_barrel.to_degrees(),
+            e.axial_flight_width,
+            e.channel_width
+        );
+        println!(
+            "  operation: {} rpm, V_b = πDN = {:.4} m/s, flight tip speed {:.4} m/s, exit {}{}",
+            e.screw_rpm,
+            e.barrel_speed,
+            e.tip_speed,
+            e.exit,
+            e.periodic_leads.map_or(String::new(), |l| format!(", periodic section of {l} leads"))
+        );
+        for f in &s.feeders {
+            println!("  feeder: keeps {} pellets in its slab, checked every {} steps", f.target, f.interval);
+        }
     }
     println!("  contacts at impact speed {} m/s (smallest particles):", s.reference_speed);
     println!("    {:<40} {:>12} {:>14} {:>16} {:>10}", "pair", "m* (kg)", "duration (s)", "dt limit (s)", "steps");

@@ -8,10 +8,25 @@ pub struct Preset {
 }
 
 /// The preset `screwdem run` uses without a scenario.
-pub const DEFAULT: &str = "hopper-discharge";
+pub const DEFAULT: &str = "moysey2005-open";
 
 /// All presets.
 pub const PRESETS: &[Preset] = &[
+    Preset {
+        name: "moysey2005-open",
+        description: "the paper's extruder, open discharge, 100 rpm, 20 s (Moysey & Thompson 2005, Table 1)",
+        toml: include_str!("../../../scenarios/moysey2005-open.toml"),
+    },
+    Preset {
+        name: "moysey2005-restricted",
+        description: "the paper's extruder with a torpedo restricting the exit, 100 rpm, 20 s",
+        toml: include_str!("../../../scenarios/moysey2005-restricted.toml"),
+    },
+    Preset {
+        name: "screw-section",
+        description: "periodic section of the conveying zone: 3 leads, 60 % fill, 100 rpm",
+        toml: include_str!("../../../scenarios/screw-section.toml"),
+    },
     Preset {
         name: "hopper-discharge",
         description: "HDPE pellets poured into a conical hopper, discharging through its orifice",

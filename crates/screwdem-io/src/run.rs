@@ -84,6 +84,8 @@ pub struct Summary {
     /// Removed particles per sink name.
     pub sinks: Vec<SinkCount>,
     pub kinetic_energy_j: f64,
+    /// The first escaped particles (a correct run has none).
+    pub escapes: Vec<screwdem::simulation::Escape>,
     pub stages_s: StageSeconds,
     pub warnings: Vec<String>,
 }
@@ -282,6 +284,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, mut progress: impl FnMut(&Pro
                 removed_mass_kg: sim.counts.removed_mass[k],
             })
             .collect(),
+        escapes: sim.counts.escapes.clone(),
         kinetic_energy_j: 0.0
             + sim.particles.translational_kinetic_energy()
             + sim.particles.rotational_kinetic_energy(),

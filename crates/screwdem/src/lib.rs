@@ -11,6 +11,7 @@
 
 pub mod contact;
 pub mod domain;
+pub mod feeder;
 pub mod forces;
 pub mod insert;
 pub mod interactions;

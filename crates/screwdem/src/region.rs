@@ -52,6 +52,16 @@ impl Region {
         ok.then_some(shrunk)
     }
 
+    /// The region grown by `margin` on every side.
+    pub fn grown(&self, margin: f64) -> Region {
+        match *self {
+            Region::Box { min, max } => Region::Box { min: min - margin, max: max + margin },
+            Region::Cylinder { center, axis, radius, start, end } => {
+                Region::Cylinder { center, axis, radius: radius + margin, start: start - margin, end: end + margin }
+            }
+        }
+    }
+
     /// A point drawn uniformly from the region.
     pub fn sample(&self, rng: &mut impl rand::Rng) -> DVec3 {
         match *self {

@@ -14,6 +14,7 @@
 
 use crate::contact::LawTable;
 use crate::domain::Domain;
+use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
 use crate::interactions::{PairContacts, SavedPair, SavedWallContact, WallContacts};
 use crate::neighbor::{CellGrid, cell_list::pairs_from_grid};
@@ -59,6 +60,22 @@ pub struct Counts {
     pub lost: u64,
     /// Mass removed by each sink (kg).
     pub removed_mass: Vec<f64>,
+    /// The first escapes, for diagnosis (at most [`MAX_ESCAPE_RECORDS`]).
+    pub escapes: Vec<Escape>,
+}
+
+/// How many escapes are recorded in detail.
+pub const MAX_ESCAPE_RECORDS: usize = 100;
+
+/// Where and when a particle escaped.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Escape {
+    pub id: ParticleId,
+    pub time: f64,
+    pub position: DVec3,
+    pub velocity: DVec3,
+    /// The wall whose solid or enclosure it left, or `None` for the domain bounds.
+    pub wall: Option<String>,
 }
 
 /// Total force and torque the particles exert on one wall.
@@ -129,6 +146,8 @@ pub struct Simulation {
     pub laws: LawTable,
     pub walls: Vec<Wall>,
     pub sinks: Vec<Sink>,
+    /// Level-controlled inserters, checked in order.
+    pub feeders: Vec<Feeder>,
     pub particles: Particles,
     /// Simulated time (s).
     pub time: f64,
@@ -181,10 +200,17 @@ impl Simulation {
             laws,
             walls,
             sinks,
+            feeders: Vec::new(),
             particles,
             time: 0.0,
             steps: 0,
-            counts: Counts { inserted, removed: vec![0; n_sinks], lost: 0, removed_mass: vec![0.0; n_sinks] },
+            counts: Counts {
+                inserted,
+                removed: vec![0; n_sinks],
+                lost: 0,
+                removed_mass: vec![0.0; n_sinks],
+                escapes: Vec::new(),
+            },
             rng: Pcg64::seed_from_u64(seed),
             timers: StageTimers::default(),
             pairs: PairContacts::default(),
@@ -265,6 +291,7 @@ impl Simulation {
     pub fn step(&mut self) -> Result<(), StepError> {
         let mut t = Instant::now();
         self.ws.poses = self.wall_poses();
+        self.feed();
         let activity_changed = self.ws.poses.iter().zip(&self.ws.active_at_build).any(|(p, a)| p.active != *a);
         if self.ws.needs_rebuild || activity_changed || self.ws.active_at_build.len() != self.walls.len() {
             self.rebuild();
@@ -286,6 +313,23 @@ impl Simulation {
         let result = self.bookkeeping();
         self.timers.lap(Stage::Bookkeeping, t);
         result
+    }
+
+    /// Lets every due feeder top up its region (before the neighbour list is checked, so new
+    /// particles enter with a rebuild).
+    fn feed(&mut self) {
+        for k in 0..self.feeders.len() {
+            let f = &self.feeders[k];
+            if self.time >= f.until || self.steps % f.interval.max(1) != 0 {
+                continue;
+            }
+            let walls: Vec<(&Wall, WallPose)> = self.walls.iter().zip(self.ws.poses.iter().copied()).collect();
+            let new = f.top_up(&self.particles, &walls, &self.settings.domain, &mut self.rng);
+            drop(walls);
+            for p in new {
+                self.insert(p);
+            }
+        }
     }
 
     fn sum_wall_loads(&mut self) {
@@ -400,7 +444,25 @@ impl Simulation {
                         self.counts.removed[k] += 1;
                         self.counts.removed_mass[k] += self.particles.mass[s];
                     }
-                    Removal::Escaped => self.counts.lost += 1,
+                    Removal::Escaped => {
+                        self.counts.lost += 1;
+                        if self.counts.escapes.len() < MAX_ESCAPE_RECORDS {
+                            let x = self.particles.position[s];
+                            let wall = self
+                                .walls
+                                .iter()
+                                .zip(&self.ws.poses)
+                                .find(|(w, pose)| w.escaped(pose, x))
+                                .map(|(w, _)| w.name.clone());
+                            self.counts.escapes.push(Escape {
+                                id: self.particles.id[s],
+                                time: self.time,
+                                position: x,
+                                velocity: self.particles.velocity[s],
+                                wall,
+                            });
+                        }
+                    }
                 }
             }
             self.particles.retain_slots(&keep);

@@ -21,7 +21,13 @@ const R_MAX: f64 = 1.8e-3;
 
 /// `side³` polydisperse spheres on a jittered cubic lattice of pitch `pitch` from `corner`,
 /// random velocities in [−1, 1) m/s per component plus `drift`, spins up to 500 rad/s.
-fn gas(rng: &mut SplitMix64, side: usize, pitch: f64, corner: DVec3, drift: impl Fn(DVec3) -> DVec3) -> Vec<NewParticle> {
+fn gas(
+    rng: &mut SplitMix64,
+    side: usize,
+    pitch: f64,
+    corner: DVec3,
+    drift: impl Fn(DVec3) -> DVec3,
+) -> Vec<NewParticle> {
     let jitter = 0.5 * (pitch - 2.0 * R_MAX);
     assert!(jitter > 0.0, "the lattice must not overlap");
     let mut spheres = Vec::new();
@@ -42,7 +48,11 @@ fn momentum_scale(p: &Particles) -> f64 {
 
 /// Σ (|x × m·v| + I·|ω|), the scale of angular-momentum round-off.
 fn angular_scale(p: &Particles) -> f64 {
-    (0..p.len()).map(|k| p.position[k].cross(p.mass[k] * p.velocity[k]).length() + p.inertia[k] * p.angular_velocity[k].length()).sum()
+    (0..p.len())
+        .map(|k| {
+            p.position[k].cross(p.mass[k] * p.velocity[k]).length() + p.inertia[k] * p.angular_velocity[k].length()
+        })
+        .sum()
 }
 
 fn kinetic_energy(sim: &Simulation) -> f64 {
@@ -158,7 +168,7 @@ fn kinetic_energy_never_increases_with_dissipative_laws() {
             last = e;
         }
         eprintln!(
-            "{name}: {samples} contact-free samples, {decreases} decreases, E_end/E0 = {:.3}, worst rise {worst_rise:.2e}",
+            "{name}: {samples} contact-free samples, {decreases} decreases, E_end/E0 = {:.3}, rise {worst_rise:.2e}",
             last / e0
         );
         assert!(samples > 1000 && decreases > 50, "{name}: too few samples ({samples}) or collisions ({decreases})");

@@ -9,4 +9,5 @@ mod impact;
 mod neighbours;
 mod oblique;
 mod pour;
+mod screw;
 mod tangential;

@@ -5,6 +5,13 @@
 //! sits near 0.59–0.62 (e.g. Silbert et al., Phys. Rev. E 65 (2002) 031304). The test requires
 //! 0.58–0.64 in a sub-volume at least four diameters from every wall and from the free surface,
 //! and that no pellet escapes the box.
+//!
+//! The law is the linear spring–dashpot with a tangential history spring at the paper's
+//! stiffness, 375 N/m: static overlaps stay below 1.2 % of R. The Walton–Braun law is not used
+//! here on purpose: at this soft K1 the impacts of the pour reach overlaps of ~10 % of R, and
+//! the latching spring keeps the force-free dent α0 = α_max(1 − e²) for as long as the contact
+//! lasts, so the settled bed is interpenetrated (mean overlap 2 % of R, up to 12 %) and its
+//! centre density (φ ≈ 0.635 measured) is no longer a packing of hard spheres.
 
 use crate::common::*;
 use screwdem::domain::Domain;
@@ -20,8 +27,8 @@ const COUNT: usize = 5000;
 const WIDTH: f64 = 0.06;
 /// Top of the insertion region (m).
 const FILL_TOP: f64 = 0.12;
-/// The paper's pellet stiffness K1 (N/m): static overlaps in this bed stay below 0.5 % of R.
-const K1: f64 = 375.0;
+/// The paper's pellet stiffness (N/m), used as the linear k_n.
+const KN: f64 = 375.0;
 const RESTITUTION: f64 = 0.3;
 const FRICTION: f64 = 0.3;
 
@@ -75,37 +82,36 @@ fn covered_fraction(centres: &[DVec3], radius: f64, min: DVec3, max: DVec3, pitc
     inside as f64 / total as f64
 }
 
-/// 5,000 pellets (R = 1.5 mm, Walton–Braun K1 = 375 N/m with e = 0.3, Walton friction μ = 0.3)
-/// inserted without overlap in the column 0 < y < 0.12 m of a 60 × 60 mm box and poured under
-/// gravity until at rest: the packing fraction in the bed's core (≥ 4 d from the side walls,
-/// the floor and the free surface, measured by point sampling) lies in 0.58–0.64, the bed-height
-/// estimate N·V/(W²·h) agrees, and `counts.lost` is 0 with the domain bounds hugging the box.
+/// 5,000 pellets (R = 1.5 mm; linear spring k_n = 375 N/m with e = 0.3 between pellets,
+/// history spring k_t = 2/7·k_n, μ = 0.3; Δt = t_c/20) inserted without overlap in the column
+/// 0 < y < 0.12 m of a 60 × 60 mm box and poured under gravity until at rest (largest speed
+/// below 1 cm/s): the packing fraction in the bed's core (≥ 4 d from the side walls, the floor
+/// and the free surface, measured by point sampling) lies in 0.58–0.64; the bed-height estimate
+/// N·V/(W²·h) lies between 0.5 and the core value (walls and the surface loosen the bed); and
+/// `counts.lost` is 0 with the domain bounds hugging the box.
 #[test]
 fn pour_settles_to_random_packing() {
     let walls = box_walls();
     let m_eff = 0.5 * mass(RADIUS);
-    let k2 = K1 / (RESTITUTION * RESTITUTION);
-    let t_c = 0.5 * PI * ((m_eff / K1).sqrt() + (m_eff / k2).sqrt());
+    let law = hooke_history_law(KN, m_eff, RESTITUTION, FRICTION);
+    let gamma = linear_damping(KN, m_eff, RESTITUTION);
+    let t_c = PI / (KN / m_eff - 0.25 * gamma * gamma).sqrt();
     let margin = 2.0 * RADIUS;
     let domain = Domain {
         bounds: Some((DVec3::splat(-margin), DVec3::new(WIDTH + margin, FILL_TOP + 0.05, WIDTH + margin))),
         periodic: [false; 3],
     };
-    let settings = Settings {
-        dt: t_c / 20.0,
-        gravity: DVec3::new(0.0, -9.81, 0.0),
-        skin: 0.3 * RADIUS,
-        domain,
-        resort_every: 20,
-    };
-    let mut sim = simulation(settings, walton_law(K1, RESTITUTION, FRICTION), walls, &[]);
+    let settings =
+        Settings { dt: t_c / 20.0, gravity: DVec3::new(0.0, -9.81, 0.0), skin: 0.3 * RADIUS, domain, resort_every: 20 };
+    let mut sim = simulation(settings, law, walls, &[]);
 
     let region = Region::Box { min: DVec3::ZERO, max: DVec3::new(WIDTH, FILL_TOP, WIDTH) };
     let poses = sim.wall_poses();
     let placed = {
         let with_poses: Vec<_> = sim.walls.iter().zip(poses).collect();
         let mut obstacles = Obstacles::new(2.0 * RADIUS, &sim.settings.domain, &with_poses);
-        pour(&region, COUNT, &SizeDistribution::Fixed(RADIUS), &mut obstacles, &mut sim.rng, 1000).expect("room to pour")
+        pour(&region, COUNT, &SizeDistribution::Fixed(RADIUS), &mut obstacles, &mut sim.rng, 1000)
+            .expect("room to pour")
     };
     for (x, r) in placed {
         sim.insert(sphere(x, DVec3::ZERO, r));
@@ -160,5 +166,6 @@ fn pour_settles_to_random_packing() {
         2.0 * pairs as f64 / COUNT as f64
     );
     assert!((0.58..=0.64).contains(&core), "core packing fraction {core}");
-    assert!((0.55..=0.64).contains(&bulk), "bulk packing fraction from the bed height {bulk}");
+    // Walls and the rough surface only loosen the bed: the whole-box estimate sits below the core.
+    assert!(bulk > 0.5 && bulk < core, "bulk packing fraction from the bed height {bulk} (core {core})");
 }

@@ -1,11 +1,13 @@
 //! Scenario files: TOML in, validated [`Scenario`] out, with errors that point at the key.
 
 mod error;
+mod extruder;
 mod overrides;
 pub mod raw;
 mod resolve;
 
 pub use error::{KeyPath, ScenarioError, Seg};
+pub use extruder::ExtruderInfo;
 pub use overrides::apply_overrides;
 pub use resolve::{
     CELSIUS_TO_KELVIN, ContactTiming, Material, NamedLaw, OutputSpec, ParticleGroup, Placement, Scenario, WallShape,

@@ -33,6 +33,98 @@ pub struct RawScenario {
     pub sinks: Vec<RawSink>,
     #[serde(default)]
     pub output: RawOutput,
+    /// The extruder assembly (screw, barrel, throat, hopper, exit), if any.
+    pub extruder: Option<RawExtruder>,
+    /// Operating conditions of the extruder.
+    pub operation: Option<RawOperation>,
+    /// Pellet feed of the extruder (flood feeding, or the periodic section's fill).
+    pub feed: Option<RawFeed>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawExtruder {
+    /// Barrel inner diameter D (m).
+    pub barrel_diameter: f64,
+    /// Channel depth H (m).
+    pub channel_depth: f64,
+    /// Lead L_s (m).
+    pub lead: f64,
+    /// Flight width e normal to the flank at the barrel (m).
+    pub flight_width: f64,
+    /// Number of flight starts (default 1).
+    pub starts: Option<u32>,
+    /// Flight clearance δ (m, default 0).
+    pub flight_clearance: Option<f64>,
+    /// Feed opening length along z (m, default 2 D).
+    pub opening_length: Option<f64>,
+    /// Feed opening width along x (m, default 0.98 D).
+    pub opening_width: Option<f64>,
+    /// Screw and barrel length downstream of the opening (m, default 5 D).
+    pub conveying_length: Option<f64>,
+    /// Throat height above the barrel top (m, default 0.5 D).
+    pub throat_height: Option<f64>,
+    /// Hopper height above the throat (m, default 0.5 D).
+    pub hopper_height: Option<f64>,
+    /// Hopper wall angle from vertical (degrees, default 30).
+    pub hopper_angle: Option<f64>,
+    /// Material of the screw.
+    pub screw_material: String,
+    /// Material of the barrel, throat, hopper and back wall.
+    pub barrel_material: String,
+    /// A periodic section of the conveying zone instead of the whole machine.
+    pub periodic: Option<RawPeriodicSection>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPeriodicSection {
+    /// Number of leads in the periodic box.
+    pub leads: u32,
+    /// Fill degree: fraction of the channel volume occupied by bulk pellets (0–1).
+    pub fill: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOperation {
+    /// Screw speed (rev/min), conveying toward +z.
+    pub screw_rpm: f64,
+    /// "open" (free discharge) or "restricted" (torpedo with an annular gap), default "open".
+    pub exit: Option<String>,
+    /// Torpedo of the restricted exit.
+    pub torpedo: Option<RawTorpedo>,
+    /// Barrel and screw temperature (°C), default 80.
+    pub wall_temperature: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTorpedo {
+    /// Annular gap g between torpedo and barrel (m).
+    pub gap: f64,
+    /// Axial length of the cone from the root radius to R_b − g (m, default 0.5 D).
+    pub cone_length: Option<f64>,
+    /// Axial length of the cylinder after the cone (m, default 0.5 D).
+    pub length: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFeed {
+    pub material: String,
+    /// Pellet radius (m) (exclusive with `size`).
+    pub radius: Option<f64>,
+    /// Pellet size distribution (exclusive with `radius`).
+    pub size: Option<RawSize>,
+    /// Feed temperature (°C), default 25.
+    pub temperature: Option<f64>,
+    /// Depth of the insertion slab at the top of the hopper (m, default 0.5 D).
+    pub depth: Option<f64>,
+    /// Solid volume fraction the feeder keeps in the slab (default 0.3).
+    pub volume_fraction: Option<f64>,
+    /// Interval between feeder checks (s, default 0.01).
+    pub interval: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

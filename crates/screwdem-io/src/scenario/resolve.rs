@@ -12,7 +12,10 @@ use screwdem::insert::{Obstacles, SizeDistribution, cubic_lattice, pour};
 use screwdem::particles::{MaterialId, NewParticle, Particles, sphere_mass};
 use screwdem::region::Region;
 use screwdem::simulation::{Settings, Simulation, Sink};
-use screwdem::walls::{Plane, Polygon, Revolution, Rotation, Side, Wall, WallGeometry};
+use screwdem::feeder::Feeder;
+use screwdem::walls::{Housing, Plane, Polygon, Revolution, Rotation, Screw, Side, Wall, WallGeometry};
+use super::extruder::{ExtruderInfo, extruder};
+use rand::seq::SliceRandom;
 use std::f64::consts::PI;
 
 /// Offset between °C (file) and K (engine).
@@ -45,6 +48,8 @@ pub enum WallShape {
     Plane(Plane),
     Polygon(Polygon),
     Revolution(Revolution),
+    Screw(Screw),
+    Housing(Housing),
 }
 
 impl WallSpec {
@@ -54,6 +59,8 @@ impl WallSpec {
             WallShape::Plane(p) => Box::new(*p),
             WallShape::Polygon(p) => Box::new(p.clone()),
             WallShape::Revolution(r) => Box::new(*r),
+            WallShape::Screw(s) => Box::new(*s),
+            WallShape::Housing(h) => Box::new(h.clone()),
         };
         Wall {
             name: self.name.clone(),
@@ -83,6 +90,9 @@ pub enum Placement {
         count: usize,
         max_attempts: usize,
     },
+    /// `count` sites drawn at random from a cubic lattice of pitch 2·R_max·1.01 filling
+    /// `region` clear of every wall (dense fills that random placement cannot reach).
+    Fill { region: Region, count: usize },
 }
 
 /// A validated particle group.
@@ -150,18 +160,22 @@ pub struct Scenario {
     pub output: OutputSpec,
     pub reference_speed: f64,
     pub timings: Vec<ContactTiming>,
+    /// Level-controlled feeders (flood feeding of an extruder).
+    pub feeders: Vec<Feeder>,
+    /// The extruder, when the scenario has one.
+    pub extruder: Option<ExtruderInfo>,
     /// Things that are allowed but probably not meant.
     pub warnings: Vec<String>,
 }
 
-struct Ctx<'a> {
+pub(super) struct Ctx<'a> {
     file: &'a str,
     text: &'a str,
     doc: Option<toml_edit::Document<String>>,
 }
 
 impl Ctx<'_> {
-    fn err(&self, path: &KeyPath, message: impl Into<String>) -> ScenarioError {
+    pub(super) fn err(&self, path: &KeyPath, message: impl Into<String>) -> ScenarioError {
         ScenarioError {
             file: self.file.to_string(),
             source_text: self.text.to_string(),
@@ -171,7 +185,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn positive(&self, path: &KeyPath, v: f64, unit: &str) -> Result<f64, ScenarioError> {
+    pub(super) fn positive(&self, path: &KeyPath, v: f64, unit: &str) -> Result<f64, ScenarioError> {
         if v > 0.0 && v.is_finite() {
             Ok(v)
         } else {
@@ -179,7 +193,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn non_negative(&self, path: &KeyPath, v: f64, what: &str) -> Result<f64, ScenarioError> {
+    pub(super) fn non_negative(&self, path: &KeyPath, v: f64, what: &str) -> Result<f64, ScenarioError> {
         if v >= 0.0 && v.is_finite() { Ok(v) } else { Err(self.err(path, format!("got {v}; {what} must be ≥ 0"))) }
     }
 
@@ -320,6 +334,7 @@ impl Scenario {
         let walls: Vec<Wall> = self.walls.iter().map(WallSpec::build).collect();
         let mut sim = Simulation::new(self.settings, table, walls, self.sinks.clone(), Particles::default(), self.seed)
             .map_err(|e| ctx.err(&KeyPath::root(), e.to_string()))?;
+        sim.feeders = self.feeders.clone();
         let poses = sim.wall_poses();
         for group in &self.groups {
             let density = self.materials[group.material as usize].density;
@@ -366,6 +381,26 @@ impl Scenario {
                     sim.rng = rng;
                     spots.into_iter().map(|(x, r)| make(x, group.velocity, group.angular_velocity, r)).collect()
                 }
+                Placement::Fill { region, count } => {
+                    let r_max = group.sizes.bounds().1;
+                    let pitch = 2.0 * r_max * 1.01;
+                    let (lo, hi) = region_bounds(region);
+                    let wall_poses: Vec<(&Wall, screwdem::walls::WallPose)> = sim.walls.iter().zip(poses.iter().copied()).collect();
+                    let obstacles = Obstacles::new(2.0 * r_max, &self.settings.domain, &wall_poses);
+                    let mut sites: Vec<DVec3> = cubic_lattice(lo, hi, pitch, 0.5 * pitch, None)
+                        .into_iter()
+                        .filter(|x| region.contains(*x) && obstacles.is_free(*x, r_max))
+                        .collect();
+                    drop(obstacles);
+                    drop(wall_poses);
+                    if sites.len() < *count {
+                        return Err(ctx.err(&group.path, format!("the channel holds only {} lattice sites for {count} pellets: lower the fill degree", sites.len())));
+                    }
+                    sites.shuffle(&mut sim.rng);
+                    sites.truncate(*count);
+                    sites.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.y.total_cmp(&b.y)).then(a.x.total_cmp(&b.x)));
+                    sites.into_iter().map(|x| make(x, group.velocity, group.angular_velocity, group.sizes.sample(&mut sim.rng))).collect()
+                }
             };
             for p in placed {
                 sim.insert(p);
@@ -382,6 +417,17 @@ impl Scenario {
             ));
         }
         Ok(sim)
+    }
+}
+
+/// Axis-aligned bounds of a region.
+fn region_bounds(region: &Region) -> (DVec3, DVec3) {
+    match *region {
+        Region::Box { min, max } => (min, max),
+        Region::Cylinder { center, axis, radius, start, end } => {
+            let (a, b) = (center + start * axis, center + end * axis);
+            (a.min(b) - DVec3::splat(radius), a.max(b) + DVec3::splat(radius))
+        }
     }
 }
 
@@ -514,6 +560,49 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         }
         walls.push(wall(ctx, &p, w, &material_id)?);
     }
+    let densities: Vec<f64> = materials.iter().map(|m| m.density).collect();
+    let mut sinks: Vec<Sink> = Vec::new();
+    let mut feeders = Vec::new();
+    let mut extruder_domain = None;
+    let mut extruder_info = None;
+    let mut feed_sizes = None;
+    match (&raw.extruder, &raw.operation, &raw.feed) {
+        (Some(ex), op, feed) => {
+            if raw.domain.is_some() {
+                return Err(ctx.err(&root.key("domain"), "an [extruder] sets its own domain; remove the [domain] table"));
+            }
+            let parts = extruder(ctx, ex, op.as_ref(), feed.as_ref(), &material_id, &densities, dt)?;
+            for w in parts.walls {
+                if walls.iter().any(|x| x.name == w.name) {
+                    return Err(ctx.err(&root.key("wall"), format!("wall name `{}` is used by the extruder; rename your wall", w.name)));
+                }
+                walls.push(w);
+            }
+            sinks.extend(parts.sinks);
+            feeders = parts.feeders;
+            if let Some((region, count, sizes, material, temperature)) = parts.initial_fill {
+                groups.push(ParticleGroup {
+                    material,
+                    placement: Placement::Fill { region, count },
+                    sizes: sizes.clone(),
+                    velocity: DVec3::ZERO,
+                    angular_velocity: DVec3::ZERO,
+                    temperature,
+                    tracer: 0,
+                    frozen: false,
+                    path: root.key("extruder").key("periodic"),
+                });
+            }
+            if let Some(f) = feeders.first() {
+                feed_sizes = Some((f.material, f.sizes.clone()));
+            }
+            extruder_domain = Some(parts.domain);
+            extruder_info = Some(parts.info);
+        }
+        (None, Some(_), _) => return Err(ctx.err(&root.key("operation"), "[operation] only applies to an [extruder]; add one or remove this table")),
+        (None, None, Some(_)) => return Err(ctx.err(&root.key("feed"), "[feed] only applies to an [extruder]; use [[particles]] to place particles")),
+        (None, None, None) => {}
+    }
     if walls.len() > u16::MAX as usize {
         return Err(ctx.err(&root.key("wall"), format!("{} walls; at most {} are supported", walls.len(), u16::MAX)));
     }
@@ -537,7 +626,7 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         laws.push(NamedLaw { materials: [a, b], law });
     }
     let used_particle_materials: Vec<MaterialId> = {
-        let mut v: Vec<MaterialId> = groups.iter().map(|g| g.material).collect();
+        let mut v: Vec<MaterialId> = groups.iter().map(|g| g.material).chain(feeders.iter().map(|f| f.material)).collect();
         v.sort_unstable();
         v.dedup();
         v
@@ -572,7 +661,7 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
 
     // Domain.
     let domain = match &raw.domain {
-        None => Domain::default(),
+        None => extruder_domain.unwrap_or_default(),
         Some(d) => {
             let p = root.key("domain");
             let (min, max) = (ctx.finite3(&p.key("min"), d.min)?, ctx.finite3(&p.key("max"), d.max)?);
@@ -610,7 +699,7 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         Some(g) => ctx.finite3(&phys.key("gravity"), g)?,
         None => DVec3::new(0.0, -9.81, 0.0),
     };
-    let r_max = groups.iter().map(|g| g.sizes.bounds().1).fold(0.0, f64::max);
+    let r_max = groups.iter().map(|g| g.sizes.bounds().1).chain(feeders.iter().map(|f| f.sizes.bounds().1)).fold(0.0, f64::max);
     let skin = match raw.physics.skin {
         Some(s) => ctx.positive(&phys.key("skin"), s, "m")?,
         None if r_max > 0.0 => 0.4 * r_max,
@@ -618,7 +707,7 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
     };
     let reference_speed = match raw.physics.reference_speed {
         Some(v) => ctx.positive(&phys.key("reference_speed"), v, "m/s")?,
-        None => 1.0,
+        None => extruder_info.as_ref().map_or(1.0, |e| e.tip_speed.max(1.0)),
     };
     let settings = Settings { dt, gravity, skin, domain, resort_every: 4 };
     if domain.any_periodic() {
@@ -632,7 +721,6 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
     }
 
     // Sinks.
-    let mut sinks: Vec<Sink> = Vec::new();
     for (k, s) in raw.sinks.iter().enumerate() {
         let p = root.key("sink").index(k);
         if sinks.iter().any(|x| x.name == s.name) {
@@ -663,15 +751,13 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
 
     // Time-step checks for every law particles can form.
     let mut timings = Vec::new();
-    let smallest_mass = |m: MaterialId| -> Option<f64> {
-        groups
-            .iter()
-            .filter(|g| g.material == m)
-            .map(|g| sphere_mass(g.sizes.bounds().0, materials[m as usize].density))
-            .reduce(f64::min)
-    };
-    let smallest_radius =
-        |m: MaterialId| groups.iter().filter(|g| g.material == m).map(|g| g.sizes.bounds().0).reduce(f64::min);
+    let size_sources: Vec<(MaterialId, f64)> = groups
+        .iter()
+        .map(|g| (g.material, g.sizes.bounds().0))
+        .chain(feed_sizes.iter().map(|(m, s): &(MaterialId, SizeDistribution)| (*m, s.bounds().0)))
+        .collect();
+    let smallest_radius = |m: MaterialId| size_sources.iter().filter(|s| s.0 == m).map(|s| s.1).reduce(f64::min);
+    let smallest_mass = |m: MaterialId| smallest_radius(m).map(|r| sphere_mass(r, materials[m as usize].density));
     for (k, l) in laws.iter().enumerate() {
         let [a, b] = l.materials;
         let wall_pair = |m: MaterialId| walls.iter().any(|w| w.material == m);
@@ -728,6 +814,8 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         output,
         reference_speed,
         timings,
+        feeders,
+        extruder: extruder_info,
         warnings,
     })
 }
@@ -856,7 +944,7 @@ fn particle_group(
     })
 }
 
-fn size_distribution(ctx: &Ctx, p: &KeyPath, s: &RawSize) -> Result<SizeDistribution, ScenarioError> {
+pub(super) fn size_distribution(ctx: &Ctx, p: &KeyPath, s: &RawSize) -> Result<SizeDistribution, ScenarioError> {
     Ok(match s {
         RawSize::Uniform { min, max } => {
             let min = ctx.positive(&p.key("min"), *min, "m")?;

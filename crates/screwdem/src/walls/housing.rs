@@ -335,8 +335,10 @@ impl WallGeometry for Housing {
         let d = &self.dims;
         let mut found: [(u32, f64, DVec3, Option<EdgeRule>); 7] = [(0, f64::INFINITY, DVec3::ZERO, Some(EdgeRule::Drop)); 7];
         let mut n = 0;
+        // A centre more than `reach` behind a piece is not touching it: it is elsewhere in the
+        // housing (a hopper pellet above the barrel's outside) or has escaped (removed as lost).
         let mut add = |feature: u32, c: (f64, DVec3, Option<EdgeRule>)| {
-            if c.0 < reach && c.2 != Some(EdgeRule::Drop) {
+            if c.0 < reach && c.0 > -reach && c.2 != Some(EdgeRule::Drop) {
                 found[n] = (feature, c.0, c.1, c.2);
                 n += 1;
             }

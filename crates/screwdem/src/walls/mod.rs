@@ -5,6 +5,7 @@
 //! the body frame, the geometry answers there, and normals and contact points are mapped back.
 //! A helical screw flight is just another geometry.
 
+pub mod mesh;
 mod plane;
 mod polygon;
 mod revolution;

@@ -88,6 +88,11 @@ impl Revolution {
     pub fn meridian(&self) -> (DVec2, DVec2) {
         (self.start, self.end)
     }
+
+    /// Unit normal of the meridian segment (axial, radial), pointing to the particles' side.
+    pub fn meridian_normal(&self) -> DVec2 {
+        self.normal
+    }
 }
 
 impl WallGeometry for Revolution {

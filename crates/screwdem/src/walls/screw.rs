@@ -128,9 +128,16 @@ impl Screw {
     pub fn cross_channel(&self, p: DVec3) -> Option<f64> {
         let u = self.axial_offset(p.y.atan2(p.x), p.z);
         let half = 0.5 * self.dims.axial_flight_width;
-        let from_advancing = (u - half).rem_euclid(self.pitch);
+        let mut from_advancing = (u - half).rem_euclid(self.pitch);
         let width = self.pitch - self.dims.axial_flight_width;
-        (from_advancing <= width).then_some(from_advancing / width)
+        // Round-off in the offset must not push a point on a face over the flight: a point on
+        // the advancing face may wrap to just below the pitch, one on the retreating face land
+        // just beyond the width.
+        let eps = 1e-12 * self.pitch;
+        if from_advancing > self.pitch - eps {
+            from_advancing -= self.pitch;
+        }
+        (-eps..=width + eps).contains(&from_advancing).then(|| (from_advancing / width).clamp(0.0, 1.0))
     }
 
     /// Closest point on the flank or its edge of the nearest flight, for a point at radius
@@ -218,7 +225,12 @@ impl WallGeometry for Screw {
         if lower_bound >= reach {
             return;
         }
-        let (distance, normal) = self.flank(p, rho, psi, w, side);
+        let (mut distance, mut normal) = self.flank(p, rho, psi, w, side);
+        if u.abs() <= half && rho - d.flight_radius > distance {
+            // Inside the flight: leave through the land when it is nearer than the flank.
+            distance = rho - d.flight_radius;
+            normal = e_r;
+        }
         if distance < reach {
             out.push(SurfaceContact { feature, distance, normal });
         }
