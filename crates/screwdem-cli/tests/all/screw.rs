@@ -266,7 +266,7 @@ fn check_against_brute_force(screw: &Screw, seed: u64, per_class: usize) -> Vec<
     }
     for (class, error, angle) in &worst {
         println!(
-            "{}-start {class:>15?}: max |Δd| = {:.2e} R_p ({error:.2e} m), max normal angle {angle:.4}°",
+            "{}-start {class:?}: max |Δd| = {:.2e} R_p ({error:.2e} m), max normal angle {angle:.4}°",
             shape.starts,
             error / RADIUS
         );

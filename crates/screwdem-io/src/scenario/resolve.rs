@@ -407,7 +407,8 @@ impl Scenario {
             }
         }
         let total = sim.particles.len() as u64;
-        if let Some(bad) = self.output.trajectory_ids.iter().find(|&&id| id >= total) {
+        let fed_later = !self.feeders.is_empty();
+        if let Some(bad) = self.output.trajectory_ids.iter().find(|&&id| id >= total && !fed_later) {
             return Err(ctx.err(
                 &KeyPath::root().key("output").key("trajectory").key("ids"),
                 format!(
