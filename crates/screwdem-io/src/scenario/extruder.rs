@@ -205,6 +205,10 @@ pub(super) fn extruder(
         if !(0.0..=60.0).contains(&hopper_angle) {
             return Err(ctx.err(&p.key("hopper_angle"), format!("got {hopper_angle}°; the hopper wall angle from vertical must be within 0–60°")));
         }
+        let undercut = ex.undercut_angle.unwrap_or(30.0);
+        if !(0.0..=60.0).contains(&undercut) {
+            return Err(ctx.err(&p.key("undercut_angle"), format!("got {undercut}°; the undercut angle from vertical must be within 0–60°")));
+        }
         let opening_width = ex.opening_width.map_or(Ok(0.98 * d), |v| ctx.positive(&p.key("opening_width"), v, "m"))?;
         if opening_width >= d {
             return Err(ctx.err(&p.key("opening_width"), format!("got {opening_width} m; the opening must be narrower than the barrel diameter {d} m")));
@@ -249,12 +253,13 @@ pub(super) fn extruder(
             throat_top,
             hopper_top,
             hopper_angle: hopper_angle.to_radians(),
+            undercut_angle: undercut.to_radians(),
         })
         .map_err(|e| ctx.err(&p, e.to_string()))?;
         walls.push(wall("housing", barrel_material, WallShape::Housing(housing), None, Some(wall_kelvin)));
         walls.push(wall("back", barrel_material, WallShape::Plane(Plane::new(DVec3::new(0.0, 0.0, back), DVec3::Z)), None, None));
         let spread = hopper_height * hopper_angle.to_radians().tan();
-        let extent_x = 0.5 * opening_width + spread + margin;
+        let extent_x = 0.5 * opening_width + spread + margin + (throat_top + rb) * undercut.to_radians().tan();
         let bounds = (DVec3::new(-extent_x.max(rb + margin), -(rb + margin), back - margin), DVec3::new(extent_x.max(rb + margin), hopper_top + 4.0 * margin, barrel_end + margin));
         sinks.push(Sink { name: "exit".into(), region: Region::Box { min: DVec3::new(bounds.0.x, bounds.0.y, barrel_end), max: DVec3::new(bounds.1.x, bounds.1.y, bounds.1.z) } });
 

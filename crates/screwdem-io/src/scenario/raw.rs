@@ -68,6 +68,9 @@ pub struct RawExtruder {
     pub hopper_height: Option<f64>,
     /// Hopper wall angle from vertical (degrees, default 30).
     pub hopper_angle: Option<f64>,
+    /// Outward lean of the throat wall on the side where the flight turns down into the barrel
+    /// (+x), from vertical (degrees, default 30; 0 = the vertical throat, which nips pellets).
+    pub undercut_angle: Option<f64>,
     /// Material of the screw.
     pub screw_material: String,
     /// Material of the barrel, throat, hopper and back wall.

@@ -4,7 +4,14 @@
 //! Frame (SPEC §1): z is the screw axis (toward the exit), y up, origin on the axis at the centre
 //! of the opening. Pellets live inside the union of
 //! - the barrel, r < R, z_back ≤ z ≤ z_end;
-//! - the throat, |x| < w, z_back ≤ z ≤ L/2, up to y = y_t (w = W/2, L = opening length);
+//! - the throat, −w < x < w + (y − y_w)·tan β, z_back ≤ z ≤ L/2, up to y = y_t (w = W/2, L =
+//!   opening length, y_w = √(R² − w²) the height of the opening's long edges). The +x side wall
+//!   leans outward by the undercut angle β: it is the side where the flight turns down into the
+//!   barrel (clockwise rotation seen from +z). With a vertical wall (β = 0) the wall and the
+//!   passing flight land form a nip of angle acos(w/R) (11.5° for W = 0.98 D), below the sum of
+//!   the pellet–wall and pellet–screw friction angles (about 30°): pellets there roll into the nip
+//!   and are crushed through it, as a rolling-nip (crusher) analysis predicts. Real feed throats
+//!   are undercut on that side for the same reason; β = 30° opens the nip to 41.5°;
 //! - the hopper, from y_t to y_h, whose +x, −x and +z walls lean outward by the angle α from
 //!   vertical (the −z side is the back wall plane z = z_back, a separate wall).
 //!
@@ -41,6 +48,8 @@ pub struct HousingDimensions {
     pub hopper_top: f64,
     /// Lean of the hopper walls from vertical, α ∈ [0, 60°].
     pub hopper_angle: f64,
+    /// Outward lean of the throat's +x side wall from vertical, β ∈ [0, 60°] (undercut).
+    pub undercut_angle: f64,
 }
 
 /// Why dimensions do not make a housing.
@@ -179,7 +188,8 @@ impl Housing {
         if !(d.throat_top > r) {
             return Err(HousingError::Throat { top: d.throat_top, radius: r });
         }
-        if !(d.hopper_top >= d.throat_top && (0.0..=60f64.to_radians()).contains(&d.hopper_angle)) {
+        let sixty = 60f64.to_radians();
+        if !(d.hopper_top >= d.throat_top && (0.0..=sixty).contains(&d.hopper_angle) && (0.0..=sixty).contains(&d.undercut_angle)) {
             return Err(HousingError::Hopper);
         }
         let half_l = 0.5 * d.opening_length;
@@ -190,13 +200,15 @@ impl Housing {
         let rim_height = (r * r - w * w).sqrt();
         let (zb, zl, yt, yh) = (d.back, half_l, d.throat_top, d.hopper_top);
         let spread = (yh - yt) * d.hopper_angle.tan();
+        // x of the +x side wall at the throat top.
+        let wt = w + (yt - rim_height) * d.undercut_angle.tan();
         use EdgeRule::*;
         let mut pieces = vec![
             // Side walls: edges bottom (rim), downstream side, top, upstream side.
             (
                 SIDE_PLUS,
                 Piece::new(
-                    &[DVec3::new(w, rim_height, zb), DVec3::new(w, rim_height, zl), DVec3::new(w, yt, zl), DVec3::new(w, yt, zb)],
+                    &[DVec3::new(w, rim_height, zb), DVec3::new(w, rim_height, zl), DVec3::new(wt, yt, zl), DVec3::new(wt, yt, zb)],
                     -DVec3::X,
                     vec![Drop, Drop, Shared(TOP_PLUS_X), Drop],
                 ),
@@ -214,7 +226,7 @@ impl Housing {
             pieces.push((
                 HOPPER_PLUS_X,
                 Piece::new(
-                    &[DVec3::new(w, yt, zb), DVec3::new(w, yt, zl), DVec3::new(w + spread, yh, zl + spread), DVec3::new(w + spread, yh, zb)],
+                    &[DVec3::new(wt, yt, zb), DVec3::new(wt, yt, zl), DVec3::new(wt + spread, yh, zl + spread), DVec3::new(wt + spread, yh, zb)],
                     DVec3::new(-1.0, 0.0, 0.0),
                     vec![Shared(TOP_PLUS_X), Drop, Keep, Drop],
                 ),
@@ -230,7 +242,7 @@ impl Housing {
             pieces.push((
                 HOPPER_PLUS_Z,
                 Piece::new(
-                    &[DVec3::new(-w, yt, zl), DVec3::new(w, yt, zl), DVec3::new(w + spread, yh, zl + spread), DVec3::new(-w - spread, yh, zl + spread)],
+                    &[DVec3::new(-w, yt, zl), DVec3::new(wt, yt, zl), DVec3::new(wt + spread, yh, zl + spread), DVec3::new(-w - spread, yh, zl + spread)],
                     DVec3::new(0.0, 0.0, -1.0),
                     vec![Shared(TOP_PLUS_Z), Drop, Keep, Drop],
                 ),
@@ -263,12 +275,17 @@ impl Housing {
             return false;
         }
         let in_barrel = p.x * p.x + p.y * p.y <= d.barrel_radius * d.barrel_radius && p.z <= d.end;
-        let in_throat = p.x.abs() <= w && p.y >= 0.0 && p.y <= d.throat_top && p.z <= half_l;
+        let in_throat = p.x >= -w && p.x <= self.plus_x_wall(p.y) && p.y >= 0.0 && p.y <= d.throat_top && p.z <= half_l;
         let in_hopper = p.y >= d.throat_top && {
             let spread = (p.y.min(d.hopper_top) - d.throat_top) * d.hopper_angle.tan();
-            p.x.abs() <= w + spread && p.z <= half_l + spread
+            p.x >= -w - spread && p.x <= self.plus_x_wall(d.throat_top) + spread && p.z <= half_l + spread
         };
         in_barrel || in_throat || in_hopper
+    }
+
+    /// x of the throat's +x side wall at height y (m).
+    fn plus_x_wall(&self, y: f64) -> f64 {
+        self.half_width + (y - self.rim_height).max(0.0) * self.dims.undercut_angle.tan()
     }
 
     /// The barrel piece: face contact, or boundary contact on the rim of the opening.
@@ -316,11 +333,11 @@ impl Housing {
         let (x, y) = (p.x, p.y);
         let r = d.barrel_radius;
         let height = half_l - p.z;
-        let inside = x.abs() <= self.half_width && y <= d.throat_top && y > 0.0 && x * x + y * y >= r * r;
+        let inside = x >= -self.half_width && x <= self.plus_x_wall(y) && y <= d.throat_top && y > 0.0 && x * x + y * y >= r * r;
         if inside {
             return (height, -DVec3::Z, None);
         }
-        if x.abs() <= self.half_width && y > d.throat_top {
+        if x >= -self.half_width && x <= self.plus_x_wall(d.throat_top) && y > d.throat_top {
             let point = DVec3::new(x, d.throat_top, half_l);
             let off = p - point;
             let dist = off.length();
