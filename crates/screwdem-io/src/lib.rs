@@ -2,6 +2,9 @@
 //!
 //! Scenario files, output files and the run driver around the `screwdem` engine.
 
+// Validation writes `!(x > 0.0)` on purpose: unlike `x <= 0.0` it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod output;
 pub mod run;
 pub mod scenario;

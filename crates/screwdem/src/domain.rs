@@ -6,18 +6,12 @@ use serde::{Deserialize, Serialize};
 /// Box bounds and periodicity. Along a periodic axis a particle leaving through one face
 /// re-enters through the opposite one and interacts across it (minimum-image convention).
 /// Along a bounded, non-periodic axis a particle whose centre leaves the box has escaped.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Domain {
     /// Lower corner (m), or `None` for an unbounded domain.
     pub bounds: Option<(DVec3, DVec3)>,
     /// Periodic axes (x, y, z); a periodic axis needs bounds.
     pub periodic: [bool; 3],
-}
-
-impl Default for Domain {
-    fn default() -> Self {
-        Self { bounds: None, periodic: [false; 3] }
-    }
 }
 
 impl Domain {

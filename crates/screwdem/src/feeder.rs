@@ -3,11 +3,11 @@
 //! with new particles at random non-overlapping positions (no "popcorn": a new particle touches
 //! neither a particle nor a wall). Positions come from the run's seeded random stream.
 
+use crate::domain::Domain;
 use crate::insert::{Obstacles, SizeDistribution, pour};
 use crate::particles::{MaterialId, NewParticle, Particles};
 use crate::region::Region;
 use crate::walls::{Wall, WallPose};
-use crate::domain::Domain;
 use glam::DVec3;
 
 /// A level-controlled feeder.

@@ -9,6 +9,9 @@
 //! are analytic surfaces in their own (possibly rotating) frame ([`walls`]); neighbours come from
 //! a cell list with a Verlet skin ([`neighbor`]); [`simulation`] runs the leapfrog time step.
 
+// Validation writes `!(x > 0.0)` on purpose: unlike `x <= 0.0` it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod contact;
 pub mod domain;
 pub mod feeder;

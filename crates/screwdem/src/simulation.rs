@@ -320,7 +320,7 @@ impl Simulation {
     fn feed(&mut self) {
         for k in 0..self.feeders.len() {
             let f = &self.feeders[k];
-            if self.time >= f.until || self.steps % f.interval.max(1) != 0 {
+            if self.time >= f.until || !self.steps.is_multiple_of(f.interval.max(1)) {
                 continue;
             }
             let walls: Vec<(&Wall, WallPose)> = self.walls.iter().zip(self.ws.poses.iter().copied()).collect();

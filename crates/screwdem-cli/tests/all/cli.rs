@@ -87,7 +87,8 @@ fn run_refuses_existing_output_folder() {
     let out_dir = dir.path().join("out");
     std::fs::create_dir(&out_dir).unwrap();
     let file = scenarios().join("oblique-impact.toml");
-    let args = ["run", file.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--quiet", "--set", "time.duration=1e-4"];
+    let args =
+        ["run", file.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--quiet", "--set", "time.duration=1e-4"];
     let out = screwdem(&args);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("--force"));

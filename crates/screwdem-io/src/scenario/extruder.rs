@@ -74,7 +74,10 @@ pub(super) fn extruder(
     let rb = 0.5 * d;
     let h = ctx.positive(&p.key("channel_depth"), ex.channel_depth, "m")?;
     if h >= rb {
-        return Err(ctx.err(&p.key("channel_depth"), format!("got {h} m; the channel depth must be below the barrel radius {rb} m")));
+        return Err(ctx.err(
+            &p.key("channel_depth"),
+            format!("got {h} m; the channel depth must be below the barrel radius {rb} m"),
+        ));
     }
     let lead = ctx.positive(&p.key("lead"), ex.lead, "m")?;
     let e = ctx.positive(&p.key("flight_width"), ex.flight_width, "m")?;
@@ -82,9 +85,13 @@ pub(super) fn extruder(
     if starts == 0 {
         return Err(ctx.err(&p.key("starts"), "got 0; a screw needs at least one flight start"));
     }
-    let clearance = ctx.non_negative(&p.key("flight_clearance"), ex.flight_clearance.unwrap_or(0.0), "the flight clearance")?;
+    let clearance =
+        ctx.non_negative(&p.key("flight_clearance"), ex.flight_clearance.unwrap_or(0.0), "the flight clearance")?;
     if clearance >= h {
-        return Err(ctx.err(&p.key("flight_clearance"), format!("got {clearance} m; the clearance must be below the channel depth {h} m")));
+        return Err(ctx.err(
+            &p.key("flight_clearance"),
+            format!("got {clearance} m; the clearance must be below the channel depth {h} m"),
+        ));
     }
     let helix_b = (lead / (PI * d)).atan();
     let b = e / helix_b.cos();
@@ -101,22 +108,34 @@ pub(super) fn extruder(
     let op = op.ok_or_else(|| ctx.err(&root, "an [extruder] needs an [operation] table with at least `screw_rpm`"))?;
     let rpm = op.screw_rpm;
     if !(rpm >= 0.0 && rpm.is_finite()) {
-        return Err(ctx.err(&op_path.key("screw_rpm"), format!("got {rpm}; the screw speed must be ≥ 0 rev/min (it always conveys toward the exit)")));
+        return Err(ctx.err(
+            &op_path.key("screw_rpm"),
+            format!("got {rpm}; the screw speed must be ≥ 0 rev/min (it always conveys toward the exit)"),
+        ));
     }
     let omega = rpm * 2.0 * PI / 60.0;
     let exit = op.exit.clone().unwrap_or_else(|| "open".into());
     if exit != "open" && exit != "restricted" {
-        return Err(ctx.err(&op_path.key("exit"), format!("got \"{exit}\"; valid: \"open\" (free discharge) or \"restricted\" (torpedo){}", super::did_you_mean(&exit, ["open", "restricted"]))));
+        return Err(ctx.err(
+            &op_path.key("exit"),
+            format!(
+                "got \"{exit}\"; valid: \"open\" (free discharge) or \"restricted\" (torpedo){}",
+                super::did_you_mean(&exit, ["open", "restricted"])
+            ),
+        ));
     }
     let wall_temperature = op.wall_temperature.unwrap_or(80.0);
     if !(wall_temperature > -super::CELSIUS_TO_KELVIN) {
-        return Err(ctx.err(&op_path.key("wall_temperature"), format!("got {wall_temperature} °C; must be above absolute zero")));
+        return Err(ctx
+            .err(&op_path.key("wall_temperature"), format!("got {wall_temperature} °C; must be above absolute zero")));
     }
     let wall_kelvin = wall_temperature + super::CELSIUS_TO_KELVIN;
 
     // Pellets.
     let fp = root.key("feed");
-    let feed = feed.ok_or_else(|| ctx.err(&root, "an [extruder] needs a [feed] table naming the pellet `material` and `radius`"))?;
+    let feed = feed.ok_or_else(|| {
+        ctx.err(&root, "an [extruder] needs a [feed] table naming the pellet `material` and `radius`")
+    })?;
     let pellet_material = material_id(&fp.key("material"), &feed.material)?;
     let sizes = match (&feed.radius, &feed.size) {
         (Some(r), None) => SizeDistribution::Fixed(ctx.positive(&fp.key("radius"), *r, "m")?),
@@ -128,7 +147,10 @@ pub(super) fn extruder(
         return Err(ctx.err(&fp.key("radius"), format!("pellets up to {:.4e} m across do not fit the channel depth {h} m; they must be smaller than the channel", 2.0 * r_max)));
     }
     if 2.0 * r_max >= channel_width {
-        return Err(ctx.err(&fp.key("radius"), format!("pellets up to {:.4e} m across do not fit the channel width {channel_width:.4e} m", 2.0 * r_max)));
+        return Err(ctx.err(
+            &fp.key("radius"),
+            format!("pellets up to {:.4e} m across do not fit the channel width {channel_width:.4e} m", 2.0 * r_max),
+        ));
     }
     let feed_temperature = feed.temperature.unwrap_or(25.0);
     if !(feed_temperature > -super::CELSIUS_TO_KELVIN) {
@@ -181,37 +203,62 @@ pub(super) fn extruder(
             return Err(ctx.err(&sp.key("leads"), "got 0; a periodic section spans at least one lead"));
         }
         if !(section.fill > 0.0 && section.fill <= 1.0) {
-            return Err(ctx.err(&sp.key("fill"), format!("got {}; the fill degree must satisfy 0 < fill ≤ 1", section.fill)));
+            return Err(
+                ctx.err(&sp.key("fill"), format!("got {}; the fill degree must satisfy 0 < fill ≤ 1", section.fill))
+            );
         }
         if exit != "open" {
-            return Err(ctx.err(&op_path.key("exit"), "a periodic section has no exit: leave `exit` out or set it to \"open\""));
+            return Err(
+                ctx.err(&op_path.key("exit"), "a periodic section has no exit: leave `exit` out or set it to \"open\"")
+            );
         }
         let length = section.leads as f64 * lead;
         let screw = Screw::new(screw_dims(-margin, length + margin)).map_err(|e| ctx.err(&p, e.to_string()))?;
         walls.push(wall("screw", screw_material, WallShape::Screw(screw), rotation, Some(wall_kelvin)));
-        let barrel = Revolution::cylinder(DVec3::ZERO, DVec3::Z, rb, -margin, length + margin, Side::Inside).map_err(|e| ctx.err(&p, e.to_string()))?;
+        let barrel = Revolution::cylinder(DVec3::ZERO, DVec3::Z, rb, -margin, length + margin, Side::Inside)
+            .map_err(|e| ctx.err(&p, e.to_string()))?;
         walls.push(wall("barrel", barrel_material, WallShape::Revolution(barrel), None, Some(wall_kelvin)));
         let extent = rb + margin;
-        let domain = Domain { bounds: Some((DVec3::new(-extent, -extent, 0.0), DVec3::new(extent, extent, length))), periodic: [false, false, true] };
+        let domain = Domain {
+            bounds: Some((DVec3::new(-extent, -extent, 0.0), DVec3::new(extent, extent, length))),
+            periodic: [false, false, true],
+        };
         // Bulk solid fraction of a loose pellet packing, 0.55 (520/945 kg/m³ for the paper's HDPE).
         let mean_volume = 4.0 / 3.0 * PI * (0.5 * (r_min + r_max)).powi(3);
         let count = (section.fill * 0.55 * channel_area * length / mean_volume).round() as usize;
         let region = Region::Cylinder { center: DVec3::ZERO, axis: DVec3::Z, radius: rb, start: 0.0, end: length };
-        (domain, Some((region, count.max(1), sizes.clone(), pellet_material, feed_kelvin)), Some(section.leads), length, 0.0)
+        (
+            domain,
+            Some((region, count.max(1), sizes.clone(), pellet_material, feed_kelvin)),
+            Some(section.leads),
+            length,
+            0.0,
+        )
     } else {
         let throat_height = ex.throat_height.map_or(Ok(0.5 * d), |v| ctx.positive(&p.key("throat_height"), v, "m"))?;
-        let hopper_height = ex.hopper_height.map_or(Ok(0.5 * d), |v| ctx.non_negative(&p.key("hopper_height"), v, "the hopper height"))?;
+        let hopper_height = ex
+            .hopper_height
+            .map_or(Ok(0.5 * d), |v| ctx.non_negative(&p.key("hopper_height"), v, "the hopper height"))?;
         let hopper_angle = ex.hopper_angle.unwrap_or(30.0);
         if !(0.0..=60.0).contains(&hopper_angle) {
-            return Err(ctx.err(&p.key("hopper_angle"), format!("got {hopper_angle}°; the hopper wall angle from vertical must be within 0–60°")));
+            return Err(ctx.err(
+                &p.key("hopper_angle"),
+                format!("got {hopper_angle}°; the hopper wall angle from vertical must be within 0–60°"),
+            ));
         }
         let undercut = ex.undercut_angle.unwrap_or(30.0);
         if !(0.0..=60.0).contains(&undercut) {
-            return Err(ctx.err(&p.key("undercut_angle"), format!("got {undercut}°; the undercut angle from vertical must be within 0–60°")));
+            return Err(ctx.err(
+                &p.key("undercut_angle"),
+                format!("got {undercut}°; the undercut angle from vertical must be within 0–60°"),
+            ));
         }
         let opening_width = ex.opening_width.map_or(Ok(0.98 * d), |v| ctx.positive(&p.key("opening_width"), v, "m"))?;
         if opening_width >= d {
-            return Err(ctx.err(&p.key("opening_width"), format!("got {opening_width} m; the opening must be narrower than the barrel diameter {d} m")));
+            return Err(ctx.err(
+                &p.key("opening_width"),
+                format!("got {opening_width} m; the opening must be narrower than the barrel diameter {d} m"),
+            ));
         }
         if 2.0 * r_max >= opening_width.min(opening_length) {
             return Err(ctx.err(&fp.key("radius"), "pellets must be smaller than the feed opening"));
@@ -220,10 +267,18 @@ pub(super) fn extruder(
         let flights_end = half_l + conveying;
         let (barrel_end, torpedo) = if exit == "restricted" {
             let tp = op_path.key("torpedo");
-            let t = op.torpedo.as_ref().ok_or_else(|| ctx.err(&op_path, "a restricted exit needs `torpedo = { gap = ... }` (annular gap in m)"))?;
+            let t = op.torpedo.as_ref().ok_or_else(|| {
+                ctx.err(&op_path, "a restricted exit needs `torpedo = { gap = ... }` (annular gap in m)")
+            })?;
             let gap = ctx.positive(&tp.key("gap"), t.gap, "m")?;
             if gap <= 2.0 * r_max {
-                return Err(ctx.err(&tp.key("gap"), format!("got {gap} m; the torpedo gap must be wider than a pellet diameter {:.4e} m, or pellets jam", 2.0 * r_max)));
+                return Err(ctx.err(
+                    &tp.key("gap"),
+                    format!(
+                        "got {gap} m; the torpedo gap must be wider than a pellet diameter {:.4e} m, or pellets jam",
+                        2.0 * r_max
+                    ),
+                ));
             }
             if gap >= h {
                 return Err(ctx.err(&tp.key("gap"), format!("got {gap} m; the gap must be below the channel depth {h} m (else the torpedo is smaller than the root)")));
@@ -237,9 +292,26 @@ pub(super) fn extruder(
         let screw = Screw::new(screw_dims(back, flights_end)).map_err(|e| ctx.err(&p, e.to_string()))?;
         walls.push(wall("screw", screw_material, WallShape::Screw(screw), rotation, Some(wall_kelvin)));
         if let Some((gap, cone, length)) = torpedo {
-            let c = Revolution::frustum(DVec3::ZERO, DVec3::Z, flights_end, rs, flights_end + cone, rb - gap, Side::Outside).map_err(|e| ctx.err(&op_path, e.to_string()))?;
+            let c = Revolution::frustum(
+                DVec3::ZERO,
+                DVec3::Z,
+                flights_end,
+                rs,
+                flights_end + cone,
+                rb - gap,
+                Side::Outside,
+            )
+            .map_err(|e| ctx.err(&op_path, e.to_string()))?;
             walls.push(wall("torpedo-cone", screw_material, WallShape::Revolution(c), rotation, Some(wall_kelvin)));
-            let cyl = Revolution::cylinder(DVec3::ZERO, DVec3::Z, rb - gap, flights_end + cone, flights_end + cone + length, Side::Outside).map_err(|e| ctx.err(&op_path, e.to_string()))?;
+            let cyl = Revolution::cylinder(
+                DVec3::ZERO,
+                DVec3::Z,
+                rb - gap,
+                flights_end + cone,
+                flights_end + cone + length,
+                Side::Outside,
+            )
+            .map_err(|e| ctx.err(&op_path, e.to_string()))?;
             walls.push(wall("torpedo", screw_material, WallShape::Revolution(cyl), rotation, Some(wall_kelvin)));
         }
         let throat_top = rb + throat_height;
@@ -257,17 +329,37 @@ pub(super) fn extruder(
         })
         .map_err(|e| ctx.err(&p, e.to_string()))?;
         walls.push(wall("housing", barrel_material, WallShape::Housing(housing), None, Some(wall_kelvin)));
-        walls.push(wall("back", barrel_material, WallShape::Plane(Plane::new(DVec3::new(0.0, 0.0, back), DVec3::Z)), None, None));
+        walls.push(wall(
+            "back",
+            barrel_material,
+            WallShape::Plane(Plane::new(DVec3::new(0.0, 0.0, back), DVec3::Z)),
+            None,
+            None,
+        ));
         let spread = hopper_height * hopper_angle.to_radians().tan();
         let extent_x = 0.5 * opening_width + spread + margin + (throat_top + rb) * undercut.to_radians().tan();
-        let bounds = (DVec3::new(-extent_x.max(rb + margin), -(rb + margin), back - margin), DVec3::new(extent_x.max(rb + margin), hopper_top + 4.0 * margin, barrel_end + margin));
-        sinks.push(Sink { name: "exit".into(), region: Region::Box { min: DVec3::new(bounds.0.x, bounds.0.y, barrel_end), max: DVec3::new(bounds.1.x, bounds.1.y, bounds.1.z) } });
+        let bounds = (
+            DVec3::new(-extent_x.max(rb + margin), -(rb + margin), back - margin),
+            DVec3::new(extent_x.max(rb + margin), hopper_top + 4.0 * margin, barrel_end + margin),
+        );
+        sinks.push(Sink {
+            name: "exit".into(),
+            region: Region::Box {
+                min: DVec3::new(bounds.0.x, bounds.0.y, barrel_end),
+                max: DVec3::new(bounds.1.x, bounds.1.y, bounds.1.z),
+            },
+        });
 
         // Flood feeding: keep the top slab of the hopper at a set solid fraction.
-        let depth = feed.depth.map_or(Ok((0.5 * d).min(hopper_height + throat_height)), |v| ctx.positive(&fp.key("depth"), v, "m"))?;
+        let depth = feed
+            .depth
+            .map_or(Ok((0.5 * d).min(hopper_height + throat_height)), |v| ctx.positive(&fp.key("depth"), v, "m"))?;
         let fraction = feed.volume_fraction.unwrap_or(0.3);
         if !(fraction > 0.0 && fraction <= 0.4) {
-            return Err(ctx.err(&fp.key("volume_fraction"), format!("got {fraction}; random insertion reaches at most about 0.4: use 0 < volume_fraction ≤ 0.4")));
+            return Err(ctx.err(
+                &fp.key("volume_fraction"),
+                format!("got {fraction}; random insertion reaches at most about 0.4: use 0 < volume_fraction ≤ 0.4"),
+            ));
         }
         let interval = feed.interval.map_or(Ok(0.01), |v| ctx.positive(&fp.key("interval"), v, "s"))?;
         let slab_bottom = hopper_top - depth;

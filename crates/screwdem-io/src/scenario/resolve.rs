@@ -2,20 +2,20 @@
 //! ready-to-run [`Simulation`].
 
 use super::error::{KeyPath, ScenarioError, span_of};
+use super::extruder::{ExtruderInfo, extruder};
 use super::raw::*;
+use rand::seq::SliceRandom;
 use screwdem::DVec3;
 use screwdem::contact::{
     ContactLaw, LawTable, NormalModel, SpringDamping, SpringStiffness, TangentialModel, Unloading, damping_beta,
 };
 use screwdem::domain::Domain;
+use screwdem::feeder::Feeder;
 use screwdem::insert::{Obstacles, SizeDistribution, cubic_lattice, pour};
 use screwdem::particles::{MaterialId, NewParticle, Particles, sphere_mass};
 use screwdem::region::Region;
 use screwdem::simulation::{Settings, Simulation, Sink};
-use screwdem::feeder::Feeder;
 use screwdem::walls::{Housing, Plane, Polygon, Revolution, Rotation, Screw, Side, Wall, WallGeometry};
-use super::extruder::{ExtruderInfo, extruder};
-use rand::seq::SliceRandom;
 use std::f64::consts::PI;
 
 /// Offset between °C (file) and K (engine).
@@ -92,7 +92,10 @@ pub enum Placement {
     },
     /// `count` sites drawn at random from a cubic lattice of pitch 2·R_max·1.01 filling
     /// `region` clear of every wall (dense fills that random placement cannot reach).
-    Fill { region: Region, count: usize },
+    Fill {
+        region: Region,
+        count: usize,
+    },
 }
 
 /// A validated particle group.
@@ -385,7 +388,8 @@ impl Scenario {
                     let r_max = group.sizes.bounds().1;
                     let pitch = 2.0 * r_max * 1.01;
                     let (lo, hi) = region_bounds(region);
-                    let wall_poses: Vec<(&Wall, screwdem::walls::WallPose)> = sim.walls.iter().zip(poses.iter().copied()).collect();
+                    let wall_poses: Vec<(&Wall, screwdem::walls::WallPose)> =
+                        sim.walls.iter().zip(poses.iter().copied()).collect();
                     let obstacles = Obstacles::new(2.0 * r_max, &self.settings.domain, &wall_poses);
                     let mut sites: Vec<DVec3> = cubic_lattice(lo, hi, pitch, 0.5 * pitch, None)
                         .into_iter()
@@ -394,12 +398,21 @@ impl Scenario {
                     drop(obstacles);
                     drop(wall_poses);
                     if sites.len() < *count {
-                        return Err(ctx.err(&group.path, format!("the channel holds only {} lattice sites for {count} pellets: lower the fill degree", sites.len())));
+                        return Err(ctx.err(
+                            &group.path,
+                            format!(
+                                "the channel holds only {} lattice sites for {count} pellets: lower the fill degree",
+                                sites.len()
+                            ),
+                        ));
                     }
                     sites.shuffle(&mut sim.rng);
                     sites.truncate(*count);
                     sites.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.y.total_cmp(&b.y)).then(a.x.total_cmp(&b.x)));
-                    sites.into_iter().map(|x| make(x, group.velocity, group.angular_velocity, group.sizes.sample(&mut sim.rng))).collect()
+                    sites
+                        .into_iter()
+                        .map(|x| make(x, group.velocity, group.angular_velocity, group.sizes.sample(&mut sim.rng)))
+                        .collect()
                 }
             };
             for p in placed {
@@ -434,25 +447,21 @@ fn region_bounds(region: &Region) -> (DVec3, DVec3) {
 
 /// Rewords serde's messages for people who write files, not Rust.
 fn improve_serde_message(message: &str) -> String {
-    if let Some(rest) = message.strip_prefix("unknown field `") {
-        if let Some((field, expected)) = rest.split_once("`, expected ") {
-            let candidates: Vec<&str> = expected
-                .split(|c: char| c == '`')
-                .filter(|s| !s.trim().is_empty() && !s.contains(',') && !s.contains(" or "))
-                .collect();
-            let hint = did_you_mean(field, candidates.iter().copied());
-            return format!("unknown key `{field}`{hint}; valid keys here: {}", expected.replace("one of ", ""));
-        }
+    if let Some(rest) = message.strip_prefix("unknown field `")
+        && let Some((field, expected)) = rest.split_once("`, expected ")
+    {
+        let candidates: Vec<&str> =
+            expected.split('`').filter(|s| !s.trim().is_empty() && !s.contains(',') && !s.contains(" or ")).collect();
+        let hint = did_you_mean(field, candidates.iter().copied());
+        return format!("unknown key `{field}`{hint}; valid keys here: {}", expected.replace("one of ", ""));
     }
-    if let Some(rest) = message.strip_prefix("unknown variant `") {
-        if let Some((variant, expected)) = rest.split_once("`, expected ") {
-            let candidates: Vec<&str> = expected
-                .split('`')
-                .filter(|s| !s.trim().is_empty() && !s.contains(',') && !s.contains(" or "))
-                .collect();
-            let hint = did_you_mean(variant, candidates.iter().copied());
-            return format!("unknown model `{variant}`{hint}; valid: {}", expected.replace("one of ", ""));
-        }
+    if let Some(rest) = message.strip_prefix("unknown variant `")
+        && let Some((variant, expected)) = rest.split_once("`, expected ")
+    {
+        let candidates: Vec<&str> =
+            expected.split('`').filter(|s| !s.trim().is_empty() && !s.contains(',') && !s.contains(" or ")).collect();
+        let hint = did_you_mean(variant, candidates.iter().copied());
+        return format!("unknown model `{variant}`{hint}; valid: {}", expected.replace("one of ", ""));
     }
     let mut m = message.to_string();
     for (rust, plain) in [
@@ -517,12 +526,12 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         }
         let density = ctx.positive(&p.key("density"), m.density, "kg/m³")?;
         let youngs_modulus = m.youngs_modulus.map(|e| ctx.positive(&p.key("youngs_modulus"), e, "Pa")).transpose()?;
-        if let Some(nu) = m.poisson_ratio {
-            if !(nu > -1.0 && nu < 0.5) {
-                return Err(
-                    ctx.err(&p.key("poisson_ratio"), format!("got {nu}; Poisson's ratio must satisfy −1 < ν < 0.5"))
-                );
-            }
+        if let Some(nu) = m.poisson_ratio
+            && !(nu > -1.0 && nu < 0.5)
+        {
+            return Err(
+                ctx.err(&p.key("poisson_ratio"), format!("got {nu}; Poisson's ratio must satisfy −1 < ν < 0.5"))
+            );
         }
         materials.push(Material { name: m.name.clone(), density, youngs_modulus, poisson_ratio: m.poisson_ratio });
     }
@@ -570,12 +579,17 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
     match (&raw.extruder, &raw.operation, &raw.feed) {
         (Some(ex), op, feed) => {
             if raw.domain.is_some() {
-                return Err(ctx.err(&root.key("domain"), "an [extruder] sets its own domain; remove the [domain] table"));
+                return Err(
+                    ctx.err(&root.key("domain"), "an [extruder] sets its own domain; remove the [domain] table")
+                );
             }
             let parts = extruder(ctx, ex, op.as_ref(), feed.as_ref(), &material_id, &densities, dt)?;
             for w in parts.walls {
                 if walls.iter().any(|x| x.name == w.name) {
-                    return Err(ctx.err(&root.key("wall"), format!("wall name `{}` is used by the extruder; rename your wall", w.name)));
+                    return Err(ctx.err(
+                        &root.key("wall"),
+                        format!("wall name `{}` is used by the extruder; rename your wall", w.name),
+                    ));
                 }
                 walls.push(w);
             }
@@ -600,8 +614,16 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
             extruder_domain = Some(parts.domain);
             extruder_info = Some(parts.info);
         }
-        (None, Some(_), _) => return Err(ctx.err(&root.key("operation"), "[operation] only applies to an [extruder]; add one or remove this table")),
-        (None, None, Some(_)) => return Err(ctx.err(&root.key("feed"), "[feed] only applies to an [extruder]; use [[particles]] to place particles")),
+        (None, Some(_), _) => {
+            return Err(ctx.err(
+                &root.key("operation"),
+                "[operation] only applies to an [extruder]; add one or remove this table",
+            ));
+        }
+        (None, None, Some(_)) => {
+            return Err(ctx
+                .err(&root.key("feed"), "[feed] only applies to an [extruder]; use [[particles]] to place particles"));
+        }
         (None, None, None) => {}
     }
     if walls.len() > u16::MAX as usize {
@@ -627,7 +649,8 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         laws.push(NamedLaw { materials: [a, b], law });
     }
     let used_particle_materials: Vec<MaterialId> = {
-        let mut v: Vec<MaterialId> = groups.iter().map(|g| g.material).chain(feeders.iter().map(|f| f.material)).collect();
+        let mut v: Vec<MaterialId> =
+            groups.iter().map(|g| g.material).chain(feeders.iter().map(|f| f.material)).collect();
         v.sort_unstable();
         v.dedup();
         v
@@ -700,7 +723,8 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         Some(g) => ctx.finite3(&phys.key("gravity"), g)?,
         None => DVec3::new(0.0, -9.81, 0.0),
     };
-    let r_max = groups.iter().map(|g| g.sizes.bounds().1).chain(feeders.iter().map(|f| f.sizes.bounds().1)).fold(0.0, f64::max);
+    let r_max =
+        groups.iter().map(|g| g.sizes.bounds().1).chain(feeders.iter().map(|f| f.sizes.bounds().1)).fold(0.0, f64::max);
     let skin = match raw.physics.skin {
         Some(s) => ctx.positive(&phys.key("skin"), s, "m")?,
         None if r_max > 0.0 => 0.4 * r_max,
@@ -768,10 +792,10 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
             cases.push((ma * mb / (ma + mb), ra * rb / (ra + rb), "particle–particle"));
         }
         for (pm, wm) in [(a, b), (b, a)] {
-            if let Some(m) = smallest_mass(pm) {
-                if wall_pair(wm) {
-                    cases.push((m, smallest_radius(pm).unwrap_or(0.0), "particle–wall"));
-                }
+            if let Some(m) = smallest_mass(pm)
+                && wall_pair(wm)
+            {
+                cases.push((m, smallest_radius(pm).unwrap_or(0.0), "particle–wall"));
             }
         }
         for (m_eff, r_eff, kind) in cases {
@@ -962,7 +986,7 @@ pub(super) fn size_distribution(ctx: &Ctx, p: &KeyPath, s: &RawSize) -> Result<S
             if !(lo > 0.0) {
                 return Err(ctx.err(&p.key(if min.is_some() { "min" } else { "std" }), format!("the smallest radius would be {lo} m; give `min` > 0 or a smaller std (default truncation is mean ± 3 std)")));
             }
-            if !(hi >= lo) || !(lo <= mean + 3.0 * std && hi >= mean - 3.0 * std) {
+            if !(hi >= lo && lo <= mean + 3.0 * std && hi >= mean - 3.0 * std) {
                 return Err(ctx.err(
                     &p.key("max"),
                     format!("the truncation range [{lo}, {hi}] m must be non-empty and overlap mean ± 3 std"),

@@ -189,7 +189,10 @@ impl Housing {
             return Err(HousingError::Throat { top: d.throat_top, radius: r });
         }
         let sixty = 60f64.to_radians();
-        if !(d.hopper_top >= d.throat_top && (0.0..=sixty).contains(&d.hopper_angle) && (0.0..=sixty).contains(&d.undercut_angle)) {
+        if !(d.hopper_top >= d.throat_top
+            && (0.0..=sixty).contains(&d.hopper_angle)
+            && (0.0..=sixty).contains(&d.undercut_angle))
+        {
             return Err(HousingError::Hopper);
         }
         let half_l = 0.5 * d.opening_length;
@@ -208,7 +211,12 @@ impl Housing {
             (
                 SIDE_PLUS,
                 Piece::new(
-                    &[DVec3::new(w, rim_height, zb), DVec3::new(w, rim_height, zl), DVec3::new(wt, yt, zl), DVec3::new(wt, yt, zb)],
+                    &[
+                        DVec3::new(w, rim_height, zb),
+                        DVec3::new(w, rim_height, zl),
+                        DVec3::new(wt, yt, zl),
+                        DVec3::new(wt, yt, zb),
+                    ],
                     -DVec3::X,
                     vec![Drop, Drop, Shared(TOP_PLUS_X), Drop],
                 ),
@@ -216,7 +224,12 @@ impl Housing {
             (
                 SIDE_MINUS,
                 Piece::new(
-                    &[DVec3::new(-w, rim_height, zb), DVec3::new(-w, rim_height, zl), DVec3::new(-w, yt, zl), DVec3::new(-w, yt, zb)],
+                    &[
+                        DVec3::new(-w, rim_height, zb),
+                        DVec3::new(-w, rim_height, zl),
+                        DVec3::new(-w, yt, zl),
+                        DVec3::new(-w, yt, zb),
+                    ],
                     DVec3::X,
                     vec![Drop, Drop, Shared(TOP_MINUS_X), Drop],
                 ),
@@ -226,7 +239,12 @@ impl Housing {
             pieces.push((
                 HOPPER_PLUS_X,
                 Piece::new(
-                    &[DVec3::new(wt, yt, zb), DVec3::new(wt, yt, zl), DVec3::new(wt + spread, yh, zl + spread), DVec3::new(wt + spread, yh, zb)],
+                    &[
+                        DVec3::new(wt, yt, zb),
+                        DVec3::new(wt, yt, zl),
+                        DVec3::new(wt + spread, yh, zl + spread),
+                        DVec3::new(wt + spread, yh, zb),
+                    ],
                     DVec3::new(-1.0, 0.0, 0.0),
                     vec![Shared(TOP_PLUS_X), Drop, Keep, Drop],
                 ),
@@ -234,7 +252,12 @@ impl Housing {
             pieces.push((
                 HOPPER_MINUS_X,
                 Piece::new(
-                    &[DVec3::new(-w, yt, zb), DVec3::new(-w, yt, zl), DVec3::new(-w - spread, yh, zl + spread), DVec3::new(-w - spread, yh, zb)],
+                    &[
+                        DVec3::new(-w, yt, zb),
+                        DVec3::new(-w, yt, zl),
+                        DVec3::new(-w - spread, yh, zl + spread),
+                        DVec3::new(-w - spread, yh, zb),
+                    ],
                     DVec3::new(1.0, 0.0, 0.0),
                     vec![Shared(TOP_MINUS_X), Drop, Keep, Drop],
                 ),
@@ -242,7 +265,12 @@ impl Housing {
             pieces.push((
                 HOPPER_PLUS_Z,
                 Piece::new(
-                    &[DVec3::new(-w, yt, zl), DVec3::new(wt, yt, zl), DVec3::new(wt + spread, yh, zl + spread), DVec3::new(-w - spread, yh, zl + spread)],
+                    &[
+                        DVec3::new(-w, yt, zl),
+                        DVec3::new(wt, yt, zl),
+                        DVec3::new(wt + spread, yh, zl + spread),
+                        DVec3::new(-w - spread, yh, zl + spread),
+                    ],
                     DVec3::new(0.0, 0.0, -1.0),
                     vec![Shared(TOP_PLUS_Z), Drop, Keep, Drop],
                 ),
@@ -309,14 +337,10 @@ impl Housing {
         // Closest point on the rim: two straight lines and the downstream arc.
         let (w, yw) = (self.half_width, self.rim_height);
         let z_line = p.z.clamp(d.back, half_l);
-        let candidates = [
-            (DVec3::new(w, yw, z_line), RIM_PLUS_X),
-            (DVec3::new(-w, yw, z_line), RIM_MINUS_X),
-            {
-                let angle = p.y.atan2(p.x).clamp(self.rim_angle, std::f64::consts::PI - self.rim_angle);
-                (DVec3::new(r * angle.cos(), r * angle.sin(), half_l), RIM_ARC)
-            },
-        ];
+        let candidates = [(DVec3::new(w, yw, z_line), RIM_PLUS_X), (DVec3::new(-w, yw, z_line), RIM_MINUS_X), {
+            let angle = p.y.atan2(p.x).clamp(self.rim_angle, std::f64::consts::PI - self.rim_angle);
+            (DVec3::new(r * angle.cos(), r * angle.sin(), half_l), RIM_ARC)
+        }];
         let (point, edge) = candidates
             .into_iter()
             .min_by(|a, b| (p - a.0).length_squared().total_cmp(&(p - b.0).length_squared()))
@@ -333,7 +357,8 @@ impl Housing {
         let (x, y) = (p.x, p.y);
         let r = d.barrel_radius;
         let height = half_l - p.z;
-        let inside = x >= -self.half_width && x <= self.plus_x_wall(y) && y <= d.throat_top && y > 0.0 && x * x + y * y >= r * r;
+        let inside =
+            x >= -self.half_width && x <= self.plus_x_wall(y) && y <= d.throat_top && y > 0.0 && x * x + y * y >= r * r;
         if inside {
             return (height, -DVec3::Z, None);
         }
@@ -350,7 +375,8 @@ impl Housing {
 impl WallGeometry for Housing {
     fn contacts(&self, p: DVec3, reach: f64, out: &mut ContactBuf) {
         let d = &self.dims;
-        let mut found: [(u32, f64, DVec3, Option<EdgeRule>); 7] = [(0, f64::INFINITY, DVec3::ZERO, Some(EdgeRule::Drop)); 7];
+        let mut found: [(u32, f64, DVec3, Option<EdgeRule>); 7] =
+            [(0, f64::INFINITY, DVec3::ZERO, Some(EdgeRule::Drop)); 7];
         let mut n = 0;
         // A centre more than `reach` behind a piece is not touching it: it is elsewhere in the
         // housing (a hopper pellet above the barrel's outside) or has escaped (removed as lost).
@@ -362,7 +388,8 @@ impl WallGeometry for Housing {
         };
         add(BARREL, self.barrel(p));
         // Throat and hopper pieces only matter near or above the opening.
-        let near_opening = p.y > self.rim_height - reach && p.z < 0.5 * d.opening_length + reach + (p.y - d.throat_top).max(0.0) * d.hopper_angle.tan();
+        let near_opening = p.y > self.rim_height - reach
+            && p.z < 0.5 * d.opening_length + reach + (p.y - d.throat_top).max(0.0) * d.hopper_angle.tan();
         if near_opening {
             add(END_WALL, self.end_wall(p));
             for (feature, piece) in &self.pieces {

@@ -5,17 +5,17 @@
 //! the body frame, the geometry answers there, and normals and contact points are mapped back.
 //! A helical screw flight is just another geometry.
 
+pub mod housing;
 pub mod mesh;
 mod plane;
 mod polygon;
 mod revolution;
-pub mod housing;
 pub mod screw;
 
+pub use housing::{Housing, HousingDimensions};
 pub use plane::Plane;
 pub use polygon::Polygon;
 pub use revolution::{Revolution, Side};
-pub use housing::{Housing, HousingDimensions};
 pub use screw::{Screw, ScrewDimensions};
 
 use crate::particles::MaterialId;

@@ -242,7 +242,10 @@ impl WallGeometry for Screw {
         if coaxial {
             Some(rate.abs() * self.c)
         } else {
-            Some(rate.abs() * (self.dims.flight_radius + origin.length() + self.dims.start.abs().max(self.dims.end.abs())))
+            Some(
+                rate.abs()
+                    * (self.dims.flight_radius + origin.length() + self.dims.start.abs().max(self.dims.end.abs())),
+            )
         }
     }
 
@@ -257,7 +260,6 @@ impl WallGeometry for Screw {
         }
         let rho = (p.x * p.x + p.y * p.y).sqrt();
         rho < d.root_radius
-            || (rho < d.flight_radius
-                && self.axial_offset(p.y.atan2(p.x), p.z).abs() < 0.5 * d.axial_flight_width)
+            || (rho < d.flight_radius && self.axial_offset(p.y.atan2(p.x), p.z).abs() < 0.5 * d.axial_flight_width)
     }
 }
