@@ -57,6 +57,38 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
+    /// Write the scenario's walls triangulated: STL (for other DEM codes) and/or VTK PolyData
+    /// (for ParaView, with a `wall` cell field), with rotating walls at their angle at `--time`.
+    ///
+    /// Example: screwdem geometry --preset moysey2005-open --stl screw.stl --vtp machine.vtp
+    Geometry {
+        /// Scenario file (TOML).
+        scenario: Option<PathBuf>,
+        /// Use a built-in preset instead of a file.
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// Override a scenario key (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Binary STL output file (all walls in one solid, metres).
+        #[arg(long)]
+        stl: Option<PathBuf>,
+        /// VTK PolyData output file.
+        #[arg(long)]
+        vtp: Option<PathBuf>,
+        /// Only these walls (by name, repeatable); default all.
+        #[arg(long = "wall")]
+        walls: Vec<String>,
+        /// Time (s) at which rotating walls are drawn.
+        #[arg(long, default_value_t = 0.0)]
+        time: f64,
+        /// Largest triangle edge (m).
+        #[arg(long, default_value_t = 5e-3)]
+        max_edge: f64,
+        /// Largest angular step (degrees).
+        #[arg(long, default_value_t = 4.0)]
+        max_angle: f64,
+    },
     /// List the built-in presets.
     Presets,
     /// Print a preset's TOML (a starting point for your own scenario).
@@ -89,6 +121,13 @@ fn main() -> ExitCode {
             }
             Err(code) => code,
         },
+        Command::Geometry { scenario, preset, sets, stl, vtp, walls, time, max_edge, max_angle } => {
+            let scenario = match load(scenario, preset, &sets) {
+                Ok(s) => s,
+                Err(code) => return code,
+            };
+            geometry_command(&scenario, stl, vtp, &walls, time, max_edge, max_angle)
+        }
         Command::Presets => {
             for p in presets::PRESETS {
                 println!("{:<24} {}", p.name, p.description);
@@ -235,6 +274,48 @@ fn run_command(
             ExitCode::from(EXIT_RUN_FAILURE)
         }
     }
+}
+
+fn geometry_command(
+    scenario: &Scenario,
+    stl: Option<PathBuf>,
+    vtp: Option<PathBuf>,
+    only: &[String],
+    time: f64,
+    max_edge: f64,
+    max_angle: f64,
+) -> ExitCode {
+    use screwdem_io::geometry::{stl_bytes, vtp_bytes, wall_meshes};
+    if stl.is_none() && vtp.is_none() {
+        eprintln!("error: give --stl FILE and/or --vtp FILE");
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    if !(max_edge > 0.0 && max_edge.is_finite() && max_angle > 0.0 && max_angle.is_finite() && time.is_finite()) {
+        eprintln!("error: --max-edge and --max-angle must be positive, --time finite");
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    for name in only {
+        if !scenario.walls.iter().any(|w| &w.name == name) {
+            let names: Vec<&str> = scenario.walls.iter().map(|w| w.name.as_str()).collect();
+            eprintln!("error: no wall `{name}`; walls: {}", names.join(", "));
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    }
+    let resolution = screwdem::walls::mesh::Resolution::new(max_angle.to_radians(), max_edge);
+    let extent = scenario.settings.domain.lengths().max_element().max(0.1);
+    let meshes: Vec<_> = wall_meshes(scenario, time, &resolution, 0.5 * extent)
+        .into_iter()
+        .filter(|m| only.is_empty() || only.contains(&m.name))
+        .collect();
+    let triangles: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+    for (path, bytes) in [(stl, stl_bytes as fn(&[_]) -> Vec<u8>), (vtp, vtp_bytes)].into_iter().filter_map(|(p, f)| p.map(|p| (p, f))) {
+        if let Err(e) = screwdem_io::output::write_atomic(&path, &bytes(&meshes)) {
+            eprintln!("error: cannot write {}: {e}", path.display());
+            return ExitCode::from(EXIT_RUN_FAILURE);
+        }
+        println!("wrote {} ({} walls, {triangles} triangles)", path.display(), meshes.len());
+    }
+    ExitCode::SUCCESS
 }
 
 fn print_check(s: &Scenario) {

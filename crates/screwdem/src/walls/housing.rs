@@ -312,7 +312,7 @@ impl Housing {
     }
 
     /// x of the throat's +x side wall at height y (m).
-    fn plus_x_wall(&self, y: f64) -> f64 {
+    pub fn plus_x_wall(&self, y: f64) -> f64 {
         self.half_width + (y - self.rim_height).max(0.0) * self.dims.undercut_angle.tan()
     }
 

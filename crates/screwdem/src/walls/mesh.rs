@@ -16,7 +16,7 @@
 //! vertex to vertex (to round-off) along their common helical seams, except where a trim adds a
 //! vertex. Polygons are clipped into triangles without new vertices: `max_edge` does not apply.
 
-use super::{Plane, Polygon, Revolution, Screw, perpendicular_basis};
+use super::{Housing, Plane, Polygon, Revolution, Screw, perpendicular_basis};
 use glam::{DVec2, DVec3};
 use std::f64::consts::{SQRT_2, TAU};
 
@@ -358,4 +358,57 @@ pub fn plane(plane: &Plane, half_size: f64, resolution: &Resolution) -> Vec<Tria
 /// Total area of a triangle list (m²).
 pub fn area(triangles: &[Triangle]) -> f64 {
     triangles.iter().map(|[a, b, c]| 0.5 * (*b - *a).cross(*c - *a).length()).sum()
+}
+
+/// Breakpoints from `a` to `b` (inclusive) with steps of at most `step`.
+fn breakpoints(a: f64, b: f64, step: f64) -> Vec<f64> {
+    let n = Resolution::segments(b - a, step);
+    (0..=n).map(|k| a + (b - a) * k as f64 / n as f64).collect()
+}
+
+/// The feed housing: the barrel bore with the feed opening cut out (grid lines follow the
+/// opening's edges exactly), the throat's side and end walls and the hopper walls; normals
+/// toward the pellets.
+pub fn housing(h: &Housing, resolution: &Resolution) -> Vec<Triangle> {
+    let d = h.dimensions();
+    let (w, yw) = h.rim();
+    let r = d.barrel_radius;
+    let half_l = 0.5 * d.opening_length;
+    let theta_w = yw.atan2(w);
+    let step = resolution.angle_step(r, 0.0);
+    let mut thetas = breakpoints(theta_w, std::f64::consts::PI - theta_w, step);
+    thetas.pop();
+    thetas.extend(breakpoints(std::f64::consts::PI - theta_w, theta_w + TAU, step));
+    let mut zs = breakpoints(d.back, half_l, resolution.cell_side());
+    zs.pop();
+    zs.extend(breakpoints(half_l, d.end, resolution.cell_side()));
+    let at = |theta: f64, z: f64| DVec3::new(r * theta.cos(), r * theta.sin(), z);
+    let mut out = Vec::new();
+    for i in 0..thetas.len() - 1 {
+        let (t0, t1) = (thetas[i], thetas[i + 1]);
+        let tc = 0.5 * (t0 + t1);
+        for j in 0..zs.len() - 1 {
+            let (z0, z1) = (zs[j], zs[j + 1]);
+            if tc > theta_w && tc < std::f64::consts::PI - theta_w && 0.5 * (z0 + z1) < half_l {
+                continue; // the feed opening
+            }
+            let inward = -DVec3::new(tc.cos(), tc.sin(), 0.0);
+            push_oriented(&mut out, at(t0, z0), at(t1, z0), at(t1, z1), inward);
+            push_oriented(&mut out, at(t0, z0), at(t1, z1), at(t0, z1), inward);
+        }
+    }
+    for (_, corners) in h.planar_pieces() {
+        if let Ok(p) = Polygon::new(&corners) {
+            out.extend(polygon(&p));
+        }
+    }
+    // Downstream end wall of the throat: from the arc over the opening up to the throat top.
+    let arc = breakpoints(theta_w, std::f64::consts::PI - theta_w, step);
+    let mut outline: Vec<DVec3> = arc.iter().map(|&t| at(t, half_l)).collect();
+    outline.push(DVec3::new(-w, d.throat_top, half_l));
+    outline.push(DVec3::new(h.plus_x_wall(d.throat_top), d.throat_top, half_l));
+    if let Ok(p) = Polygon::new(&outline) {
+        out.extend(polygon(&p));
+    }
+    out
 }

@@ -16,7 +16,8 @@ pub enum Side {
 /// The surface swept by the segment from (axial `start`, radius `radius_start`) to
 /// (axial `end`, radius `radius_end`) about the axis through `center` along `axis`.
 /// Equal radii give a finite cylinder; different radii a cone frustum. The ends are open; the
-/// two rim circles act as edges, so spheres roll over them instead of snagging.
+/// two rim circles act as edges, so spheres roll over them instead of snagging. A centre more
+/// than the contact reach behind the surface does not touch it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Revolution {
     center: DVec3,
@@ -108,7 +109,9 @@ impl WallGeometry for Revolution {
         let to_3d = |m: DVec2| m.x * self.axis + m.y * e_r;
         if (0.0..=self.length).contains(&lambda) {
             let distance = (q - self.start).dot(self.normal);
-            if distance < reach {
+            // More than `reach` behind the surface is not a contact: the centre is elsewhere
+            // (outside a barrel, inside a root) and must not be pulled through.
+            if distance < reach && distance > -reach {
                 out.push(SurfaceContact { feature: 0, distance, normal: to_3d(self.normal) });
             }
             return;
