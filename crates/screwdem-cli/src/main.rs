@@ -117,7 +117,18 @@ fn main() -> ExitCode {
         Command::Check { scenario, preset, sets } => match load(scenario, preset, &sets) {
             Ok(s) => {
                 print_check(&s);
-                ExitCode::SUCCESS
+                // Placing the particles catches what only placement can tell (a pour too full
+                // for random placement, an empty lattice, unknown trajectory ids).
+                match s.build() {
+                    Ok(sim) => {
+                        println!("  placed {} particles at t = 0", sim.particles.len());
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        report_scenario_error(&e);
+                        ExitCode::from(EXIT_BAD_INPUT)
+                    }
+                }
             }
             Err(code) => code,
         },

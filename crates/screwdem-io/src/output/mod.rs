@@ -55,14 +55,24 @@ impl CsvTable {
     }
 
     /// Writes the table to `path` atomically. Numbers are written with full precision
-    /// (shortest representation that reads back to the same f64).
+    /// (shortest representation that reads back to the same f64); whole numbers (counts, ids)
+    /// without a decimal point.
     pub fn write(&self, path: &Path) -> io::Result<()> {
         let mut w = csv::Writer::from_writer(Vec::new());
         w.write_record(&self.header).map_err(io::Error::other)?;
         for row in &self.rows {
-            w.write_record(row.iter().map(|v| format!("{v:?}"))).map_err(io::Error::other)?;
+            w.write_record(row.iter().map(|v| format_number(*v))).map_err(io::Error::other)?;
         }
         let bytes = w.into_inner().map_err(|e| io::Error::other(e.to_string()))?;
         write_atomic(path, &bytes)
+    }
+}
+
+/// Shortest exact text of `v`; whole numbers below 2⁵³ without a fraction.
+pub fn format_number(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 9.007_199_254_740_992e15 {
+        format!("{}", v as i64)
+    } else {
+        format!("{v:?}")
     }
 }

@@ -140,6 +140,14 @@ impl WallGeometry for Revolution {
         Some(rate.abs() * reach)
     }
 
+    fn escaped(&self, p: DVec3) -> bool {
+        let rel = p - self.center;
+        let t = rel.dot(self.axis);
+        let q = DVec2::new(t, (rel - t * self.axis).length());
+        let lambda = (q - self.start).dot(self.along);
+        lambda > 0.0 && lambda < self.length && (q - self.start).dot(self.normal) < 0.0
+    }
+
     fn kind(&self) -> &'static str {
         if self.start.y == self.end.y { "cylinder" } else { "cone" }
     }
