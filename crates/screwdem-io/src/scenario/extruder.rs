@@ -8,7 +8,7 @@
 //! toward +z.
 
 use super::error::KeyPath;
-use super::raw::{RawExtruder, RawFeed, RawOperation};
+use super::raw::{RawExtruder, RawFeed, RawOperation, RawTorpedo};
 use super::resolve::{Ctx, WallShape, WallSpec, size_distribution};
 use screwdem::DVec3;
 use screwdem::domain::Domain;
@@ -19,6 +19,9 @@ use screwdem::region::Region;
 use screwdem::simulation::Sink;
 use screwdem::walls::{Housing, HousingDimensions, Plane, Revolution, Rotation, Screw, ScrewDimensions, Side};
 use std::f64::consts::PI;
+
+/// Annular gap of the torpedo when `operation.torpedo` is not given (m).
+pub const DEFAULT_TORPEDO_GAP: f64 = 4.5e-3;
 
 /// Derived facts about the extruder, for `check` and the summary.
 #[derive(Clone, Debug, PartialEq)]
@@ -267,9 +270,10 @@ pub(super) fn extruder(
         let flights_end = half_l + conveying;
         let (barrel_end, torpedo) = if exit == "restricted" {
             let tp = op_path.key("torpedo");
-            let t = op.torpedo.as_ref().ok_or_else(|| {
-                ctx.err(&op_path, "a restricted exit needs `torpedo = { gap = ... }` (annular gap in m)")
-            })?;
+            // Default torpedo: the paper sized its gap for about 15 kPa without giving it; 4.5 mm
+            // (1.5 pellet diameters of the paper's pellet) is our choice.
+            let default = RawTorpedo { gap: DEFAULT_TORPEDO_GAP, cone_length: None, length: None };
+            let t = op.torpedo.as_ref().unwrap_or(&default);
             let gap = ctx.positive(&tp.key("gap"), t.gap, "m")?;
             if gap <= 2.0 * r_max {
                 return Err(ctx.err(
