@@ -7,6 +7,8 @@ use screwdem_io::run::{Progress, RunError, RunOptions, run};
 use screwdem_io::scenario::{Placement, Scenario, ScenarioError, apply_overrides};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// DEM simulation of the solids conveying zone of single-screw extruders.
 #[derive(Parser)]
@@ -89,6 +91,22 @@ enum Command {
         #[arg(long, default_value_t = 4.0)]
         max_angle: f64,
     },
+    /// Continue an interrupted or finished run from its newest checkpoint, bit for bit.
+    ///
+    /// Example: screwdem resume runs/moysey2005-open --duration 30
+    Resume {
+        /// The run's output folder.
+        dir: PathBuf,
+        /// New planned total simulated time (s); default: the duration it was started with.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print only errors and the final line.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// List the built-in presets.
     Presets,
     /// Print a preset's TOML (a starting point for your own scenario).
@@ -100,9 +118,10 @@ enum Command {
     },
 }
 
-/// Exit codes: 0 success, 1 run failure, 2 bad input or usage.
+/// Exit codes: 0 success, 1 run failure, 2 bad input or usage, 130 interrupted.
 const EXIT_RUN_FAILURE: u8 = 1;
 const EXIT_BAD_INPUT: u8 = 2;
+const EXIT_INTERRUPTED: u8 = 130;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -139,6 +158,7 @@ fn main() -> ExitCode {
             };
             geometry_command(&scenario, stl, vtp, &walls, time, max_edge, max_angle)
         }
+        Command::Resume { dir, duration, threads, quiet } => resume_command(&dir, duration, threads, quiet),
         Command::Presets => {
             for p in presets::PRESETS {
                 println!("{:<24} {}", p.name, p.description);
@@ -215,28 +235,32 @@ impl From<ScenarioError> for Diagnostic {
     }
 }
 
-fn run_command(
-    scenario: &Scenario,
-    out: Option<PathBuf>,
-    threads: Option<usize>,
-    quiet: bool,
-    force: bool,
-) -> ExitCode {
+/// Starts the worker pool; `None` when the thread count is unusable (message printed).
+fn start_threads(threads: Option<usize>) -> Result<usize, ExitCode> {
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if threads == 0 {
         eprintln!("error: --threads must be at least 1");
-        return ExitCode::from(EXIT_BAD_INPUT);
+        return Err(ExitCode::from(EXIT_BAD_INPUT));
     }
     if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(threads).build_global() {
         eprintln!("error: cannot start {threads} worker threads: {e}");
-        return ExitCode::from(EXIT_RUN_FAILURE);
+        return Err(ExitCode::from(EXIT_RUN_FAILURE));
     }
-    for w in &scenario.warnings {
-        eprintln!("warning: {w}");
+    Ok(threads)
+}
+
+/// A flag set by SIGINT/SIGTERM: the run writes a checkpoint and stops.
+fn interrupt_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let handler_flag = flag.clone();
+    if let Err(e) = ctrlc::set_handler(move || handler_flag.store(true, Ordering::SeqCst)) {
+        eprintln!("warning: cannot catch Ctrl-C ({e}); an interrupted run will not write a checkpoint");
     }
-    let out_dir = out.unwrap_or_else(|| PathBuf::from("runs").join(&scenario.name));
-    let opts = RunOptions { out_dir: out_dir.clone(), force, threads };
-    let report = |p: &Progress| {
+    flag
+}
+
+fn progress_printer(quiet: bool) -> impl FnMut(&Progress) {
+    move |p: &Progress| {
         if !quiet {
             eprintln!(
                 "t = {:.4} / {:.4} s ({:5.1} %), {} particles, {:.3e} particle-steps/s",
@@ -247,8 +271,47 @@ fn run_command(
                 p.particle_steps_per_second
             );
         }
+    }
+}
+
+fn run_command(scenario: &Scenario, out: Option<PathBuf>, threads: Option<usize>, quiet: bool, force: bool) -> ExitCode {
+    let threads = match start_threads(threads) {
+        Ok(t) => t,
+        Err(code) => return code,
     };
-    match run(scenario, &opts, report) {
+    for w in &scenario.warnings {
+        eprintln!("warning: {w}");
+    }
+    let out_dir = out.unwrap_or_else(|| PathBuf::from("runs").join(&scenario.name));
+    let opts = RunOptions { out_dir: out_dir.clone(), force, threads, interrupt: Some(interrupt_flag()) };
+    finish(run(scenario, &opts, progress_printer(quiet)), &out_dir)
+}
+
+fn resume_command(dir: &std::path::Path, duration: Option<f64>, threads: Option<usize>, quiet: bool) -> ExitCode {
+    if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
+        eprintln!("error: --duration must be a positive number of seconds");
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    if !dir.is_dir() {
+        eprintln!("error: {} is not a run folder", dir.display());
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    let threads = match start_threads(threads) {
+        Ok(t) => t,
+        Err(code) => return code,
+    };
+    let opts = RunOptions { out_dir: dir.to_path_buf(), force: false, threads, interrupt: Some(interrupt_flag()) };
+    let mut notes = Vec::new();
+    let result = screwdem_io::run::resume(dir, duration, &opts, &mut notes, progress_printer(quiet));
+    for n in notes {
+        eprintln!("warning: {n}");
+    }
+    finish(result, dir)
+}
+
+/// Prints the outcome of a run and maps it to the exit code.
+fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::path::Path) -> ExitCode {
+    match result {
         Ok(summary) => {
             let c = &summary.particles;
             println!(
@@ -265,7 +328,7 @@ fn run_command(
             );
             if c.lost > 0 {
                 eprintln!(
-                    "error: {} particles escaped the domain (lost); the geometry leaks or the time step is too large",
+                    "error: {} particles escaped their containers (lost; see `escapes` in summary.json): the geometry leaks or the time step is too large",
                     c.lost
                 );
                 return ExitCode::from(EXIT_RUN_FAILURE);
@@ -276,7 +339,15 @@ fn run_command(
             report_scenario_error(&e);
             ExitCode::from(EXIT_BAD_INPUT)
         }
-        Err(e @ RunError::OutputExists(_)) => {
+        Err(e @ (RunError::OutputExists(_) | RunError::DurationTooShort { .. })) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+        Err(e @ RunError::Interrupted { .. }) => {
+            eprintln!("{e}");
+            ExitCode::from(EXIT_INTERRUPTED)
+        }
+        Err(e @ RunError::Checkpoint(screwdem_io::checkpoint::CheckpointError::None(_) | screwdem_io::checkpoint::CheckpointError::AllCorrupt { .. })) => {
             eprintln!("error: {e}");
             ExitCode::from(EXIT_BAD_INPUT)
         }

@@ -5,7 +5,9 @@
 // Validation writes `!(x > 0.0)` on purpose: unlike `x <= 0.0` it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod checkpoint;
 pub mod geometry;
+pub mod manifest;
 pub mod output;
 pub mod run;
 pub mod scenario;

@@ -5,7 +5,13 @@
 //! - `stats.csv`: one row per output interval (time, counts, energies, contacts);
 //! - `trajectory.csv`: tracked particles, when `output.trajectory` is set;
 //! - `vtk/particles_NNNNN.vtp` and `particles.pvd`: ParaView frames, when `output.vtk` is set;
-//! - `summary.json`: counts, timings and particle-steps per second.
+//! - `summary.json`: counts, timings and particle-steps per second;
+//! - `manifest.json`: version, git commit, scenario as run and its hash, seed, threads, host,
+//!   start and end;
+//! - `checkpoints/step-NNNNNNNNNNNN.ckpt`: the last two checkpoints (see [`crate::checkpoint`]).
+//!
+//! A run can be interrupted (the caller sets the `interrupt` flag, e.g. on Ctrl-C): it writes a
+//! checkpoint and its outputs so far and stops; [`resume`] continues it bit for bit.
 
 use crate::output::vtk::{Field, PointArray, collection, polydata};
 use crate::output::{CsvTable, write_atomic};
@@ -13,8 +19,11 @@ use crate::scenario::{Scenario, ScenarioError};
 use screwdem::Simulation;
 use screwdem::simulation::StepError;
 use serde::Serialize;
+use crate::checkpoint::{self, Checkpoint, DriverState};
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 /// Why a run stopped early.
 #[derive(Debug, thiserror::Error)]
@@ -25,8 +34,14 @@ pub enum RunError {
     OutputExists(PathBuf),
     #[error("cannot write {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
-    #[error("the run failed at t = {time} s: {source}")]
-    Step { time: f64, source: StepError },
+    #[error("the run failed at t = {time} s: {source}; last checkpoint: {checkpoint}")]
+    Step { time: f64, source: StepError, checkpoint: String },
+    #[error(transparent)]
+    Checkpoint(#[from] crate::checkpoint::CheckpointError),
+    #[error("interrupted at t = {time} s; checkpoint written to {checkpoint}: continue with `screwdem resume {dir}`")]
+    Interrupted { time: f64, checkpoint: PathBuf, dir: PathBuf },
+    #[error("--duration {requested} s is not after the checkpoint's time {reached} s")]
+    DurationTooShort { requested: f64, reached: f64 },
 }
 
 /// What a caller wants from a run.
@@ -37,6 +52,8 @@ pub struct RunOptions {
     pub force: bool,
     /// Worker threads (for the summary; the caller configures the pool).
     pub threads: usize,
+    /// Set by the caller (signal handler) to stop the run after the current step.
+    pub interrupt: Option<Arc<AtomicBool>>,
 }
 
 /// Progress reported after every output interval.
@@ -88,6 +105,8 @@ pub struct Summary {
     pub escapes: Vec<screwdem::simulation::Escape>,
     pub stages_s: StageSeconds,
     pub warnings: Vec<String>,
+    /// Times the run was resumed from a checkpoint.
+    pub resumed: u32,
 }
 
 /// Removals of one sink.
@@ -176,9 +195,13 @@ pub fn step_count(duration: f64, dt: f64) -> u64 {
     ((duration / dt) * (1.0 + 1e-12)).floor() as u64
 }
 
-/// Runs `scenario` to its duration, writing the output folder; `progress` is called after
-/// every output interval.
-pub fn run(scenario: &Scenario, opts: &RunOptions, mut progress: impl FnMut(&Progress)) -> Result<Summary, RunError> {
+fn unix_now() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs())
+}
+
+/// Runs `scenario` to its duration in a new output folder; `progress` is called after every
+/// output interval.
+pub fn run(scenario: &Scenario, opts: &RunOptions, progress: impl FnMut(&Progress)) -> Result<Summary, RunError> {
     let out = &opts.out_dir;
     if out.exists() {
         if !opts.force {
@@ -189,73 +212,156 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, mut progress: impl FnMut(&Pro
     std::fs::create_dir_all(out).map_err(io_err(out))?;
     let scenario_path = out.join("scenario.toml");
     write_atomic(&scenario_path, scenario.source_text.as_bytes()).map_err(io_err(&scenario_path))?;
-
-    let mut sim = scenario.build()?;
-    let dt = scenario.settings.dt;
-    let total_steps = step_count(scenario.duration, dt);
-    let output = &scenario.output;
-    let mut stats = CsvTable::new(&STATS_COLUMNS);
-    let mut trajectory = CsvTable::new(&TRAJECTORY_COLUMNS);
-    let mut frames: Vec<(f64, String)> = Vec::new();
-    let vtk_dir = out.join("vtk");
-    if output.vtk_interval.is_some() {
-        std::fs::create_dir_all(&vtk_dir).map_err(io_err(&vtk_dir))?;
-    }
-    let write_frame = |sim: &Simulation, frames: &mut Vec<(f64, String)>| -> Result<(), RunError> {
-        let name = format!("particles_{:05}.vtp", frames.len());
-        let path = vtk_dir.join(&name);
-        write_atomic(&path, &vtk_frame(sim)).map_err(io_err(&path))?;
-        frames.push((sim.time, format!("vtk/{name}")));
-        let pvd = out.join("particles.pvd");
-        write_atomic(&pvd, &collection(frames)).map_err(io_err(&pvd))
+    let sim = scenario.build()?;
+    let mut driver = DriverState {
+        stats: CsvTable::new(&STATS_COLUMNS),
+        trajectory: CsvTable::new(&TRAJECTORY_COLUMNS),
+        started_unix: unix_now(),
+        ..Default::default()
     };
+    driver.stats.push(stats_row(&sim));
+    if !scenario.output.trajectory_ids.is_empty() {
+        trajectory_rows(&sim, &scenario.output.trajectory_ids, &mut driver.trajectory);
+    }
+    if scenario.output.vtk_interval.is_some() {
+        write_frame(out, &sim, &mut driver.frames)?;
+    }
+    drive(scenario, sim, driver, scenario.duration, 0, opts, progress)
+}
 
-    stats.push(stats_row(&sim));
-    if !output.trajectory_ids.is_empty() {
-        trajectory_rows(&sim, &output.trajectory_ids, &mut trajectory);
+/// Continues the run in `dir` from its newest usable checkpoint, to `duration` (s) if given,
+/// else to the duration it was started with. Notes about skipped corrupt checkpoints go to
+/// `notes`.
+pub fn resume(
+    dir: &Path,
+    duration: Option<f64>,
+    opts: &RunOptions,
+    notes: &mut Vec<String>,
+    progress: impl FnMut(&Progress),
+) -> Result<Summary, RunError> {
+    let (ckpt, _path, skipped) = checkpoint::load_latest(dir)?;
+    notes.extend(skipped);
+    let scenario = Scenario::parse(&ckpt.scenario_file, &ckpt.scenario_text)?;
+    let duration = duration.unwrap_or(ckpt.duration);
+    if step_count(duration, scenario.settings.dt) < ckpt.snapshot.steps {
+        return Err(RunError::DurationTooShort { requested: duration, reached: ckpt.snapshot.time });
     }
-    if output.vtk_interval.is_some() {
-        write_frame(&sim, &mut frames)?;
-    }
+    let mut sim = scenario.build_empty()?;
+    sim.restore(ckpt.snapshot);
+    let resumed = read_resumed(dir) + 1;
+    let opts = RunOptions { out_dir: dir.to_path_buf(), ..opts.clone() };
+    drive(&scenario, sim, ckpt.driver, duration, resumed, &opts, progress)
+}
+
+fn read_resumed(dir: &Path) -> u32 {
+    std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["resumed"].as_u64())
+        .unwrap_or(0) as u32
+}
+
+fn write_frame(out: &Path, sim: &Simulation, frames: &mut Vec<(f64, String)>) -> Result<(), RunError> {
+    let vtk_dir = out.join("vtk");
+    std::fs::create_dir_all(&vtk_dir).map_err(io_err(&vtk_dir))?;
+    let name = format!("particles_{:05}.vtp", frames.len());
+    let path = vtk_dir.join(&name);
+    write_atomic(&path, &vtk_frame(sim)).map_err(io_err(&path))?;
+    frames.push((sim.time, format!("vtk/{name}")));
+    let pvd = out.join("particles.pvd");
+    write_atomic(&pvd, &collection(frames)).map_err(io_err(&pvd))
+}
+
+/// Steps `sim` to `duration`, writing outputs, periodic checkpoints and the summary.
+fn drive(
+    scenario: &Scenario,
+    mut sim: Simulation,
+    mut driver: DriverState,
+    duration: f64,
+    resumed: u32,
+    opts: &RunOptions,
+    mut progress: impl FnMut(&Progress),
+) -> Result<Summary, RunError> {
+    let out = &opts.out_dir;
+    let dt = scenario.settings.dt;
+    let total_steps = step_count(duration, dt);
+    let output = &scenario.output;
     let every = |interval: f64| ((interval / dt).round() as u64).max(1);
     let stats_every = every(output.interval);
     let trajectory_every = every(output.trajectory_interval);
     let vtk_every = output.vtk_interval.map(every);
+    let checkpoint_every = output.checkpoint_minutes * 60.0;
+    let save = |sim: &Simulation, driver: &DriverState, wall: f64| -> Result<PathBuf, RunError> {
+        let mut d = driver.clone();
+        d.wall_time += wall;
+        Ok(checkpoint::write(
+            out,
+            &Checkpoint {
+                scenario_file: scenario.file.clone(),
+                scenario_text: scenario.source_text.clone(),
+                duration,
+                threads: opts.threads,
+                snapshot: sim.snapshot(),
+                driver: d,
+            },
+        )?)
+    };
+    let write_tables = |driver: &DriverState| -> Result<(), RunError> {
+        let stats_path = out.join("stats.csv");
+        driver.stats.write(&stats_path).map_err(io_err(&stats_path))?;
+        if !output.trajectory_ids.is_empty() {
+            let path = out.join("trajectory.csv");
+            driver.trajectory.write(&path).map_err(io_err(&path))?;
+        }
+        Ok(())
+    };
 
     let started = Instant::now();
+    let mut last_checkpoint = Instant::now();
     let mut particle_steps: u64 = 0;
-    let mut failure = None;
-    for step in 1..=total_steps {
-        particle_steps += sim.particles.len() as u64;
+    let mut last_good = save(&sim, &driver, 0.0)?;
+    while sim.steps < total_steps {
+        let n = sim.particles.len() as u64;
         if let Err(e) = sim.step() {
-            failure = Some(RunError::Step { time: sim.time, source: e });
-            break;
+            write_tables(&driver)?;
+            return Err(RunError::Step { time: sim.time, source: e, checkpoint: last_good.display().to_string() });
         }
-        if !output.trajectory_ids.is_empty() && step % trajectory_every == 0 {
-            trajectory_rows(&sim, &output.trajectory_ids, &mut trajectory);
+        particle_steps += n;
+        let step = sim.steps;
+        if !output.trajectory_ids.is_empty() && step.is_multiple_of(trajectory_every) {
+            trajectory_rows(&sim, &output.trajectory_ids, &mut driver.trajectory);
         }
-        if vtk_every.is_some_and(|k| step % k == 0) {
-            write_frame(&sim, &mut frames)?;
+        if vtk_every.is_some_and(|k| step.is_multiple_of(k)) {
+            write_frame(out, &sim, &mut driver.frames)?;
         }
-        if step % stats_every == 0 || step == total_steps {
-            stats.push(stats_row(&sim));
+        if step.is_multiple_of(stats_every) {
+            driver.stats.push(stats_row(&sim));
             let elapsed = started.elapsed().as_secs_f64();
             progress(&Progress {
                 time: sim.time,
-                duration: scenario.duration,
+                duration,
                 particles: sim.particles.len(),
                 particle_steps_per_second: if elapsed > 0.0 { particle_steps as f64 / elapsed } else { 0.0 },
             });
         }
+        let interrupted = opts.interrupt.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+        if interrupted || last_checkpoint.elapsed().as_secs_f64() >= checkpoint_every {
+            let mut d = driver.clone();
+            d.particle_steps += particle_steps;
+            last_good = save(&sim, &d, started.elapsed().as_secs_f64())?;
+            last_checkpoint = Instant::now();
+            if interrupted {
+                write_tables(&driver)?;
+                return Err(RunError::Interrupted { time: sim.time, checkpoint: last_good, dir: out.clone() });
+            }
+        }
     }
     let wall_time = started.elapsed().as_secs_f64();
+    write_tables(&driver)?;
+    driver.particle_steps += particle_steps;
+    save(&sim, &driver, wall_time)?;
+    let total_wall = driver.wall_time + wall_time;
 
-    let stats_path = out.join("stats.csv");
-    stats.write(&stats_path).map_err(io_err(&stats_path))?;
-    if !output.trajectory_ids.is_empty() {
-        let path = out.join("trajectory.csv");
-        trajectory.write(&path).map_err(io_err(&path))?;
-    }
     let removed: u64 = sim.counts.removed.iter().sum();
     let t = sim.timers;
     let summary = Summary {
@@ -266,8 +372,8 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, mut progress: impl FnMut(&Pro
         simulated_time_s: sim.time,
         steps: sim.steps,
         dt_s: dt,
-        wall_time_s: wall_time,
-        particle_steps_per_second: if wall_time > 0.0 { particle_steps as f64 / wall_time } else { 0.0 },
+        wall_time_s: total_wall,
+        particle_steps_per_second: if total_wall > 0.0 { driver.particle_steps as f64 / total_wall } else { 0.0 },
         particles: ParticleCounts {
             inserted: sim.counts.inserted,
             removed,
@@ -278,16 +384,10 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, mut progress: impl FnMut(&Pro
             .sinks
             .iter()
             .enumerate()
-            .map(|(k, s)| SinkCount {
-                name: s.name.clone(),
-                removed: sim.counts.removed[k],
-                removed_mass_kg: sim.counts.removed_mass[k],
-            })
+            .map(|(k, s)| SinkCount { name: s.name.clone(), removed: sim.counts.removed[k], removed_mass_kg: sim.counts.removed_mass[k] })
             .collect(),
         escapes: sim.counts.escapes.clone(),
-        kinetic_energy_j: 0.0
-            + sim.particles.translational_kinetic_energy()
-            + sim.particles.rotational_kinetic_energy(),
+        kinetic_energy_j: 0.0 + sim.particles.translational_kinetic_energy() + sim.particles.rotational_kinetic_energy(),
         stages_s: StageSeconds {
             neighbours: t.neighbours,
             pair_forces: t.pair_forces,
@@ -297,12 +397,14 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, mut progress: impl FnMut(&Pro
             rebuilds: t.rebuilds,
         },
         warnings: scenario.warnings.clone(),
+        resumed,
     };
     let summary_path = out.join("summary.json");
     let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");
     write_atomic(&summary_path, &json).map_err(io_err(&summary_path))?;
-    match failure {
-        Some(e) => Err(e),
-        None => Ok(summary),
-    }
+    let manifest = crate::manifest::Manifest::new(scenario, opts.threads, driver.started_unix, unix_now());
+    let manifest_path = out.join("manifest.json");
+    write_atomic(&manifest_path, &serde_json::to_vec_pretty(&manifest).expect("manifest serialises"))
+        .map_err(io_err(&manifest_path))?;
+    Ok(summary)
 }

@@ -118,8 +118,8 @@ pub enum StepError {
 }
 
 /// Why a particle is about to be removed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Removal {
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Removal {
     Sink(usize),
     Escaped,
 }
@@ -137,6 +137,31 @@ struct Workspace {
     rebuilds_since_sort: u32,
     wall_loads: Vec<WallLoad>,
     last_max_displacement: f64,
+    /// Histories restored from a snapshot taken while a rebuild was due; the next rebuild
+    /// carries them over instead of the (empty) lists'.
+    carried: Option<(Vec<SavedPair>, Vec<SavedWallContact>)>,
+}
+
+/// Everything that determines the future of a run, for checkpoints. Restoring it continues the
+/// run bit for bit: besides the physical state it holds the neighbour list's reference positions
+/// and rebuild bookkeeping, so the restored run rebuilds its lists at the same steps and sums
+/// forces in the same order as the uninterrupted one.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub particles: Particles,
+    pub pairs: Vec<SavedPair>,
+    pub wall_contacts: Vec<SavedWallContact>,
+    pub time: f64,
+    pub steps: u64,
+    pub counts: Counts,
+    pub rng: Pcg64,
+    pub rebuilds: u64,
+    /// Positions at the last neighbour-list build (the list is rebuilt from them on restore).
+    pub reference: Vec<DVec3>,
+    pub built_at: f64,
+    pub needs_rebuild: bool,
+    pub rebuilds_since_sort: u32,
+    pub pending_removal: Vec<(usize, Removal)>,
 }
 
 /// A running DEM simulation.
@@ -419,8 +444,11 @@ impl Simulation {
     /// Rebuilds the neighbour list (see the module docs), applying pending removals.
     fn rebuild(&mut self) {
         self.timers.rebuilds += 1;
-        let saved_pairs = self.pairs.saved(&self.particles.id);
-        let saved_walls = self.wall_contacts.saved(&self.particles.id);
+        let (saved_pairs, saved_walls) = self
+            .ws
+            .carried
+            .take()
+            .unwrap_or_else(|| (self.pairs.saved(&self.particles.id), self.wall_contacts.saved(&self.particles.id)));
 
         // Particles found inside a wall's solid or outside the space it encloses have escaped.
         let walls = &self.walls;
@@ -487,9 +515,22 @@ impl Simulation {
             self.particles.permute(&grid.order);
             grid.follow_permutation();
         }
+        let reference = self.particles.position.clone();
+        self.build_lists(&grid, &reference, &saved_pairs, &saved_walls);
+        self.ws.reference = reference;
+        self.ws.built_at = self.time;
+        self.ws.active_at_build = self.ws.poses.iter().map(|p| p.active).collect();
+        self.ws.needs_rebuild = false;
+    }
+
+    /// Lists candidate pairs and particle–wall entries for particles at `positions` (binned in
+    /// `grid`) with the walls at their current poses, carrying over the saved histories.
+    fn build_lists(&mut self, grid: &CellGrid, positions: &[DVec3], saved_pairs: &[SavedPair], saved_walls: &[SavedWallContact]) {
+        let skin = self.settings.skin;
+        let domain = self.settings.domain;
         let p = &self.particles;
-        let pairs = pairs_from_grid(&grid, &p.position, &p.radius, skin, &domain);
-        self.pairs.rebuild(&pairs, &p.id, &saved_pairs);
+        let pairs = pairs_from_grid(grid, positions, &p.radius, skin, &domain);
+        self.pairs.rebuild(&pairs, &p.id, saved_pairs);
 
         let poses = &self.ws.poses;
         let walls = &self.walls;
@@ -504,7 +545,7 @@ impl Simulation {
                             continue;
                         }
                         let mut near = false;
-                        wall.contacts_at(pose, p.position[s], p.radius[s], skin, |_| near = true);
+                        wall.contacts_at(pose, positions[s], p.radius[s], skin, |_| near = true);
                         if near {
                             local.push((s as u32, w as u16));
                         }
@@ -514,11 +555,60 @@ impl Simulation {
             })
             .collect::<Vec<_>>()
             .concat();
-        self.wall_contacts.rebuild(&entries, &p.id, &saved_walls);
+        self.wall_contacts.rebuild(&entries, &p.id, saved_walls);
+    }
 
-        self.ws.reference = p.position.clone();
-        self.ws.built_at = self.time;
-        self.ws.active_at_build = poses.iter().map(|p| p.active).collect();
-        self.ws.needs_rebuild = false;
+    /// The state that determines the rest of the run (see [`Snapshot`]).
+    pub fn snapshot(&self) -> Snapshot {
+        let (pairs, wall_contacts) = match &self.ws.carried {
+            Some((p, w)) => (p.clone(), w.clone()),
+            None => (self.saved_pairs(), self.saved_wall_contacts()),
+        };
+        Snapshot {
+            particles: self.particles.clone(),
+            pairs,
+            wall_contacts,
+            time: self.time,
+            steps: self.steps,
+            counts: self.counts.clone(),
+            rng: self.rng.clone(),
+            rebuilds: self.timers.rebuilds,
+            reference: self.ws.reference.clone(),
+            built_at: self.ws.built_at,
+            needs_rebuild: self.ws.needs_rebuild,
+            rebuilds_since_sort: self.ws.rebuilds_since_sort,
+            pending_removal: self.ws.pending_removal.clone(),
+        }
+    }
+
+    /// Continues from a snapshot of a simulation set up the same way (same scenario).
+    pub fn restore(&mut self, s: Snapshot) {
+        self.particles = s.particles;
+        self.time = s.time;
+        self.steps = s.steps;
+        self.counts = s.counts;
+        self.rng = s.rng;
+        self.timers = StageTimers { rebuilds: s.rebuilds, ..StageTimers::default() };
+        self.ws.reference = s.reference;
+        self.ws.built_at = s.built_at;
+        self.ws.needs_rebuild = s.needs_rebuild;
+        self.ws.rebuilds_since_sort = s.rebuilds_since_sort;
+        self.ws.pending_removal = s.pending_removal;
+        self.ws.carried = None;
+        if s.needs_rebuild || self.ws.reference.len() != self.particles.len() {
+            self.ws.needs_rebuild = true;
+            self.ws.carried = Some((s.pairs, s.wall_contacts));
+            return;
+        }
+        // Rebuild the lists exactly as they were built at `built_at`.
+        self.ws.poses = self.walls.iter().map(|w| w.pose(s.built_at)).collect();
+        self.ws.active_at_build = self.ws.poses.iter().map(|p| p.active).collect();
+        let r_max = self.particles.radius.iter().copied().fold(0.0, f64::max);
+        let reference = std::mem::take(&mut self.ws.reference);
+        let grid = CellGrid::build(&reference, 2.0 * r_max + self.settings.skin, &self.settings.domain);
+        self.build_lists(&grid, &reference, &s.pairs, &s.wall_contacts);
+        self.ws.reference = reference;
+        // Which candidate pairs touch is part of the state: exactly those with saved history.
+        self.ws.poses = self.wall_poses();
     }
 }

@@ -130,3 +130,93 @@ fn results_do_not_depend_on_thread_count() {
     }
     assert!(outputs[0] == outputs[1], "outputs differ between 1 and 2 threads");
 }
+
+/// Arguments of a short hopper run writing to `out` for `duration` seconds.
+fn short_hopper(out: &Path, duration: &str) -> Vec<String> {
+    let file = scenarios().join("hopper-discharge.toml");
+    [
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        &format!("time.duration={duration}"),
+        "--set",
+        "particles.0.pour.count=400",
+        "--set",
+        "output.trajectory={ ids = [3, 200], interval = 1e-3 }",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+fn outputs(dir: &Path) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
+    let last = std::fs::read_dir(dir.join("vtk")).unwrap().flatten().map(|e| e.path()).max().unwrap();
+    (
+        std::fs::read(dir.join("stats.csv")).unwrap(),
+        std::fs::read(dir.join("trajectory.csv")).unwrap(),
+        std::fs::read(last).unwrap(),
+    )
+}
+
+/// A run of 2T in one go, a run of T resumed to 2T, and a run interrupted by SIGINT at an
+/// arbitrary moment and resumed give byte-identical outputs (stats, trajectories, last frame:
+/// positions, velocities, spins, forces at full precision).
+#[test]
+fn resume_continues_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(short_hopper(&whole, "0.5")).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let halves = dir.path().join("halves");
+    let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(short_hopper(&halves, "0.25")).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = screwdem(&["resume", halves.to_str().unwrap(), "--duration", "0.5", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(outputs(&whole) == outputs(&halves), "T + resumed T differs from 2T");
+
+    let interrupted = dir.path().join("interrupted");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_screwdem"))
+        .args(short_hopper(&interrupted, "0.5"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let status = child.wait().unwrap();
+    if status.code() == Some(130) {
+        let o = screwdem(&["resume", interrupted.to_str().unwrap(), "--quiet"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    } else {
+        // The run finished before the signal arrived (a very fast machine): nothing to resume.
+        assert!(status.success());
+    }
+    assert!(outputs(&whole) == outputs(&interrupted), "interrupted and resumed run differs");
+}
+
+/// A truncated newest checkpoint is reported and the previous one is used.
+#[test]
+fn corrupt_checkpoint_falls_back_to_previous() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(short_hopper(&run_dir, "0.05")).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut files: Vec<_> = std::fs::read_dir(run_dir.join("checkpoints")).unwrap().flatten().map(|e| e.path()).collect();
+    files.sort();
+    assert_eq!(files.len(), 2, "the last two checkpoints are kept: {files:?}");
+    let newest = files.last().unwrap();
+    let bytes = std::fs::read(newest).unwrap();
+    std::fs::write(newest, &bytes[..bytes.len() / 2]).unwrap();
+    let o = screwdem(&["resume", run_dir.to_str().unwrap(), "--duration", "0.06", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("truncated"), "{}", stderr(&o));
+    for f in std::fs::read_dir(run_dir.join("checkpoints")).unwrap().flatten() {
+        std::fs::write(f.path(), b"garbage").unwrap();
+    }
+    let o = screwdem(&["resume", run_dir.to_str().unwrap(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no usable checkpoint"), "{}", stderr(&o));
+}

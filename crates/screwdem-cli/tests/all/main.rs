@@ -4,6 +4,7 @@
 mod cli;
 mod common;
 mod conservation;
+mod extruder;
 mod hertz;
 mod impact;
 mod neighbours;

@@ -396,6 +396,9 @@ pub struct RawOutput {
     pub interval: Option<f64>,
     pub trajectory: Option<RawTrajectory>,
     pub vtk: Option<RawVtk>,
+    /// Wall-clock minutes between checkpoints (default 10; one is always written at the end and
+    /// on interruption).
+    pub checkpoint_minutes: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -123,6 +123,8 @@ pub struct OutputSpec {
     pub trajectory_interval: f64,
     /// Interval between VTK frames (s), if any.
     pub vtk_interval: Option<f64>,
+    /// Wall-clock minutes between checkpoints.
+    pub checkpoint_minutes: f64,
 }
 
 /// The contact law of a named material pair, for reports.
@@ -322,6 +324,26 @@ impl Scenario {
         resolve(&ctx, raw)
     }
 
+    /// The engine simulation with walls, laws, sinks and feeders but no particles yet (the base
+    /// a checkpoint is restored into).
+    pub fn build_empty(&self) -> Result<Simulation, ScenarioError> {
+        let mut table = LawTable::new(self.materials.len());
+        for l in &self.laws {
+            table.set(l.materials[0], l.materials[1], l.law);
+        }
+        let walls: Vec<Wall> = self.walls.iter().map(WallSpec::build).collect();
+        let mut sim = Simulation::new(self.settings, table, walls, self.sinks.clone(), Particles::default(), self.seed)
+            .map_err(|e| ScenarioError {
+                file: self.file.clone(),
+                source_text: self.source_text.clone(),
+                span: None,
+                key: "(file)".into(),
+                message: e.to_string(),
+            })?;
+        sim.feeders = self.feeders.clone();
+        Ok(sim)
+    }
+
     /// Builds the engine simulation: walls, sinks, and every particle group placed (pours draw
     /// from the run's seeded random stream, so the same seed gives the same particles).
     pub fn build(&self) -> Result<Simulation, ScenarioError> {
@@ -330,14 +352,7 @@ impl Scenario {
             text: &self.source_text,
             doc: toml_edit::Document::parse(self.source_text.clone()).ok(),
         };
-        let mut table = LawTable::new(self.materials.len());
-        for l in &self.laws {
-            table.set(l.materials[0], l.materials[1], l.law);
-        }
-        let walls: Vec<Wall> = self.walls.iter().map(WallSpec::build).collect();
-        let mut sim = Simulation::new(self.settings, table, walls, self.sinks.clone(), Particles::default(), self.seed)
-            .map_err(|e| ctx.err(&KeyPath::root(), e.to_string()))?;
-        sim.feeders = self.feeders.clone();
+        let mut sim = self.build_empty()?;
         let poses = sim.wall_poses();
         for group in &self.groups {
             let density = self.materials[group.material as usize].density;
@@ -772,7 +787,11 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
     };
     let vtk_interval =
         raw.output.vtk.as_ref().map(|v| ctx.positive(&out.key("vtk").key("interval"), v.interval, "s")).transpose()?;
-    let output = OutputSpec { interval, trajectory_ids, trajectory_interval, vtk_interval };
+    let checkpoint_minutes = match raw.output.checkpoint_minutes {
+        Some(m) => ctx.positive(&out.key("checkpoint_minutes"), m, "minutes")?,
+        None => 10.0,
+    };
+    let output = OutputSpec { interval, trajectory_ids, trajectory_interval, vtk_interval, checkpoint_minutes };
 
     // Time-step checks for every law particles can form.
     let mut timings = Vec::new();
