@@ -90,6 +90,14 @@ enum Command {
         /// Largest angular step (degrees).
         #[arg(long, default_value_t = 4.0)]
         max_angle: f64,
+        /// PNG picture of the walls, labelled (an extruder's parts named and dimensioned).
+        #[arg(long)]
+        png: Option<PathBuf>,
+        /// View of the picture: `iso` (housing cut away), `side` (half-section from −x, with an s
+        /// scale), `front` (cross-section at the centre of the feed opening, from +z), `exit`
+        /// (half-section of the exit and torpedo).
+        #[arg(long, default_value = "iso", value_parser = screwdem_io::render::PictureView::NAMES)]
+        view: String,
     },
     /// Continue an interrupted or finished run from its newest checkpoint, bit for bit.
     ///
@@ -151,12 +159,12 @@ fn main() -> ExitCode {
             }
             Err(code) => code,
         },
-        Command::Geometry { scenario, preset, sets, stl, vtp, walls, time, max_edge, max_angle } => {
+        Command::Geometry { scenario, preset, sets, stl, vtp, walls, time, max_edge, max_angle, png, view } => {
             let scenario = match load(scenario, preset, &sets) {
                 Ok(s) => s,
                 Err(code) => return code,
             };
-            geometry_command(&scenario, stl, vtp, &walls, time, max_edge, max_angle)
+            geometry_command(&scenario, stl, vtp, png.map(|p| (p, view)), &walls, time, (max_edge, max_angle))
         }
         Command::Resume { dir, duration, threads, quiet } => resume_command(&dir, duration, threads, quiet),
         Command::Presets => {
@@ -358,18 +366,21 @@ fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::pa
     }
 }
 
+/// `screwdem geometry`: STL, VTP and/or a PNG picture (file, view name) of the walls; the
+/// resolution is (largest edge m, largest angular step °).
 fn geometry_command(
     scenario: &Scenario,
     stl: Option<PathBuf>,
     vtp: Option<PathBuf>,
+    png: Option<(PathBuf, String)>,
     only: &[String],
     time: f64,
-    max_edge: f64,
-    max_angle: f64,
+    (max_edge, max_angle): (f64, f64),
 ) -> ExitCode {
     use screwdem_io::geometry::{stl_bytes, vtp_bytes, wall_meshes};
-    if stl.is_none() && vtp.is_none() {
-        eprintln!("error: give --stl FILE and/or --vtp FILE");
+    use screwdem_io::render::{PictureView, geometry_picture, render_png};
+    if stl.is_none() && vtp.is_none() && png.is_none() {
+        eprintln!("error: give --stl FILE, --vtp FILE and/or --png FILE");
         return ExitCode::from(EXIT_BAD_INPUT);
     }
     if !(max_edge > 0.0 && max_edge.is_finite() && max_angle > 0.0 && max_angle.is_finite() && time.is_finite()) {
@@ -393,6 +404,18 @@ fn geometry_command(
     for (path, bytes) in [(stl, stl_bytes as fn(&[_]) -> Vec<u8>), (vtp, vtp_bytes)].into_iter().filter_map(|(p, f)| p.map(|p| (p, f))) {
         if let Err(e) = screwdem_io::output::write_atomic(&path, &bytes(&meshes)) {
             eprintln!("error: cannot write {}: {e}", path.display());
+            return ExitCode::from(EXIT_RUN_FAILURE);
+        }
+        println!("wrote {} ({} walls, {triangles} triangles)", path.display(), meshes.len());
+    }
+    if let Some((path, view)) = png {
+        let Some(view) = PictureView::parse(&view) else {
+            eprintln!("error: unknown view `{view}`; views: {}", PictureView::NAMES.join(", "));
+            return ExitCode::from(EXIT_BAD_INPUT);
+        };
+        let (picture, camera) = geometry_picture(scenario, &meshes, view, time, view.default_size());
+        if let Err(e) = render_png(&picture, &camera, &path) {
+            eprintln!("error: {e}");
             return ExitCode::from(EXIT_RUN_FAILURE);
         }
         println!("wrote {} ({} walls, {triangles} triangles)", path.display(), meshes.len());

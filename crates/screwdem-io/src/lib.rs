@@ -9,5 +9,6 @@ pub mod checkpoint;
 pub mod geometry;
 pub mod manifest;
 pub mod output;
+pub mod render;
 pub mod run;
 pub mod scenario;

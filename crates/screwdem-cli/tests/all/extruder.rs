@@ -235,6 +235,8 @@ struct Watch {
     insertions_checked: u64,
     /// Largest overlap of a pellet with any wall over the sampled steps (m).
     max_wall_overlap: f64,
+    /// Where it was.
+    worst_overlap: String,
     /// Wall time of the run (s).
     seconds: f64,
 }
@@ -301,7 +303,17 @@ fn run_checked(
             for s in 0..p.len() {
                 for (w, pose) in sim.walls.iter().zip(&poses) {
                     w.contacts_at(pose, p.position[s], p.radius[s], 0.0, |c| {
-                        watch.max_wall_overlap = watch.max_wall_overlap.max(c.overlap)
+                        if c.overlap > watch.max_wall_overlap {
+                            watch.max_wall_overlap = c.overlap;
+                            watch.worst_overlap = format!(
+                                "pellet {} on `{}` feature {} at t = {t:.5} s: {}; velocity {:.4?}",
+                                p.id[s],
+                                w.name,
+                                c.feature,
+                                solids.describe(p.position[s], t),
+                                p.velocity[s]
+                            );
+                        }
                     });
                 }
             }
@@ -314,9 +326,9 @@ fn run_checked(
 
 #[test]
 fn probe_section() {
-    let sc = scenario("screw-section", &[]);
+    let sc = scenario("screw-section", &["extruder.periodic.fill=0.55"]);
     let solids = Solids::of(&sc);
-    let mut sim = sc.build().unwrap();
+    let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
     let n = sim.particles.len();
     let w = run_checked(&mut sim, &solids, 500, 1, |_| {});
     eprintln!("section: {n} pellets, {w:?}");
@@ -326,7 +338,7 @@ fn probe_section() {
 fn probe_machine() {
     let sc = scenario("moysey2005-open", &[]);
     let solids = Solids::of(&sc);
-    let mut sim = sc.build().unwrap();
+    let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
     let mut w = Watch::default();
     for k in 0..6 {
         w = run_checked(&mut sim, &solids, 1059, 5, |_| {});

@@ -180,7 +180,7 @@ fn walton_spring(kt0: f64, friction: f64, normal_force: f64, slip: DVec3, h: &mu
         let span = cap + t_star;
         if span > 0.0 { 1.0 - (t_star - magnitude) / span } else { 0.0 }
     };
-    let kt = kt0 * base.clamp(0.0, 1.0).cbrt();
+    let kt = kt0 * cube_root_unit(base.clamp(0.0, 1.0));
 
     let along = magnitude + kt * slip_along;
     if along < 0.0 {
@@ -195,4 +195,42 @@ fn walton_spring(kt0: f64, friction: f64, normal_force: f64, slip: DVec3, h: &mu
     }
     h.vector = spring;
     spring
+}
+
+/// ∛x for x ∈ [0, 1], to full double precision: a bit-level first guess refined by Newton
+/// steps y ← y − (y³ − x)/(3y²). Several times faster than `f64::cbrt`'s portable fallback,
+/// which dominated the Walton kernel.
+#[inline]
+pub fn cube_root_unit(x: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    // Dividing the exponent by three gives a guess within a few per cent.
+    let bits = x.to_bits();
+    let mut y = f64::from_bits(bits / 3 + 0x2A9F_7893_782D_A1CE);
+    for _ in 0..4 {
+        y -= (y * y * y - x) / (3.0 * y * y);
+    }
+    y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cube_root_unit;
+
+    /// Agrees with `f64::cbrt` to a few ulps over [0, 1], including tiny values.
+    #[test]
+    fn cube_root_matches_std() {
+        let mut worst: f64 = 0.0;
+        for k in 0..=100_000 {
+            let x = (k as f64 / 100_000.0).powi(3) * 0.999 + 1e-300 * (k % 7) as f64;
+            let exact = x.cbrt();
+            let err = if exact > 0.0 { (cube_root_unit(x) - exact).abs() / exact } else { cube_root_unit(x) };
+            worst = worst.max(err);
+        }
+        for x in [1e-12, 1e-30, 1e-200, 0.125, 1.0] {
+            assert!((cube_root_unit(x) - f64::cbrt(x)).abs() <= 4.0 * f64::EPSILON * f64::cbrt(x), "x = {x}");
+        }
+        assert!(worst < 4.0 * f64::EPSILON, "worst relative error {worst:e}");
+    }
 }

@@ -220,9 +220,11 @@ impl WallGeometry for Screw {
         }
         let w = u - side * half;
         // Cull: the flank z = Cθ + const has slope |∇z| = C/r ≤ C/R_s on R_s ≤ r ≤ R_f, so a point
-        // at axial gap w is at least |w|·R_s/√(R_s² + C²) from it.
+        // at axial gap w is at least |w|·R_s/√(R_s² + C²) from it. Only a point in the channel
+        // (w on the pellet side, w·side > 0) can be culled: one inside the flight has a negative
+        // signed distance, below any reach, however deep it is.
         let lower_bound = w.abs() * self.cull_factor;
-        if lower_bound >= reach {
+        if w * side > 0.0 && lower_bound >= reach {
             return;
         }
         let (mut distance, mut normal) = self.flank(p, rho, psi, w, side);
