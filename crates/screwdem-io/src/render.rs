@@ -1430,3 +1430,36 @@ mod tests {
         std::fs::remove_dir_all(&dir).expect("cleans up");
     }
 }
+#[cfg(test)]
+mod debug_tmp {
+    use super::*;
+    #[test]
+    fn dbg_flight_cap() {
+        let text = std::fs::read_to_string("../../scenarios/moysey2005-open.toml").unwrap();
+        let s = Scenario::parse("x", &text).unwrap();
+        let res = crate::geometry::default_resolution();
+        let meshes: Vec<_> = crate::geometry::wall_meshes(&s, 0.0, &res, 0.1).into_iter().filter(|m| m.name == "screw").collect();
+        let (mut scene, view) = geometry_picture(&s, &meshes, PictureView::Front, 0.0, (400, 400));
+        scene.labels.clear();
+        scene.lines.clear();
+        let m = &scene.meshes[0];
+        let mut maxz = f64::NEG_INFINITY;
+        let c = view.cutaway.unwrap();
+        for t in &m.triangles { for (k, v) in t.iter().enumerate() { let _ = k; if v.z > maxz { maxz = v.z; } } }
+        eprintln!("max z {maxz}, cut {:?} meshcut {}", c, m.cut);
+        let q = DVec2::new(0.01, 0.001);
+        let f = m.solid.as_ref().unwrap();
+        for x in [0.005, 0.01, 0.015, 0.02] { eprintln!("solid at {x}: {} {}", f(DVec3::new(x, 0.001, 0.0)), f(DVec3::new(x, 0.001, -0.0))); }
+        for t in &m.triangles {
+            let (parts, _) = clip_triangle(t, c.point, c.normal);
+            for p in parts {
+                let (a, b, cc) = (p[0].truncate(), p[1].truncate(), p[2].truncate());
+                let e = |u: DVec2, v: DVec2| (v - u).perp_dot(q - u);
+                let (e0, e1, e2) = (e(a, b), e(b, cc), e(cc, a));
+                if (e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0) || (e0 <= 0.0 && e1 <= 0.0 && e2 <= 0.0) {
+                    eprintln!("covering: {:?}", p);
+                }
+            }
+        }
+    }
+}

@@ -414,24 +414,29 @@ impl Simulation {
                 }
             })
             .collect();
-        if let Some(s) = (0..p.len())
-            .find(|&s| !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite()))
-        {
-            return Err(StepError::NonFinite { id: p.id[s], time: self.time });
+        // One pass: the largest displacement since the last rebuild, infinite when some
+        // particle's state is no longer finite.
+        let reference = &self.ws.reference;
+        let max_disp_sq = (0..p.len().min(reference.len()))
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|s| {
+                let finite = p.position[s].is_finite() && p.velocity[s].is_finite() && p.angular_velocity[s].is_finite();
+                if finite { (p.position[s] - reference[s]).length_squared() } else { f64::INFINITY }
+            })
+            .reduce(|| 0.0, f64::max);
+        if max_disp_sq == f64::INFINITY {
+            if let Some(s) = (0..p.len())
+                .find(|&s| !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite()))
+            {
+                return Err(StepError::NonFinite { id: p.id[s], time: self.time });
+            }
         }
         if !flagged.is_empty() {
             self.ws.pending_removal = flagged;
             self.ws.needs_rebuild = true;
             return Ok(());
         }
-        let reference = &self.ws.reference;
-        let max_disp_sq = p
-            .position
-            .par_iter()
-            .zip(reference.par_iter())
-            .with_min_len(1024)
-            .map(|(x, r)| (*x - *r).length_squared())
-            .reduce(|| 0.0, f64::max);
         let max_disp = max_disp_sq.sqrt();
         self.ws.last_max_displacement = max_disp;
         let sweep = self.ws.sweep_speed * (self.time - self.ws.built_at);

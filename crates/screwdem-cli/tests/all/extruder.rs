@@ -101,13 +101,17 @@ impl Solids {
         (theta.rem_euclid(2.0 * PI), raw - pitch * (raw / pitch).round())
     }
 
-    /// True when `x` lies in the feed housing's pellet space (barrel, throat, hopper).
+    /// True when `x` lies in the feed housing's pellet space (barrel, throat, hopper) or beyond
+    /// the barrel's end (the exit, where the sink removes it).
     fn in_housing(h: &HousingDimensions, x: DVec3) -> bool {
         let w = 0.5 * h.opening_width;
         let half_l = 0.5 * h.opening_length;
         let rim = (h.barrel_radius * h.barrel_radius - w * w).sqrt();
         if x.z < h.back {
             return false;
+        }
+        if x.z > h.end {
+            return true;
         }
         let in_barrel = x.x.hypot(x.y) <= h.barrel_radius && x.z <= h.end;
         // The throat's +x wall leans outward by the undercut angle from the rim line up.
@@ -298,7 +302,7 @@ fn run_checked(
             }
             watch.positions_checked += p.len() as u64;
         }
-        if watch.steps.is_multiple_of(10 * every) {
+        if watch.steps.is_multiple_of(10 * every) || watch.steps == 1 {
             let poses = sim.wall_poses();
             for s in 0..p.len() {
                 for (w, pose) in sim.walls.iter().zip(&poses) {
@@ -330,21 +334,33 @@ fn probe_section() {
     let solids = Solids::of(&sc);
     let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
     let n = sim.particles.len();
+    let all: Vec<usize> = (0..n).collect();
+    let pos = sim.particles.position.clone();
+    assert_inserted_apart(&sim, &solids, &pos, 0.0, &all);
+    let w = run_checked(&mut sim, &solids, 1, 1, |_| {});
+    eprintln!("section: {n} pellets, {w:?}");
+    let w = run_checked(&mut sim, &solids, 9, 1, |_| {});
+    eprintln!("section: {n} pellets, {w:?}");
     let w = run_checked(&mut sim, &solids, 500, 1, |_| {});
     eprintln!("section: {n} pellets, {w:?}");
 }
 
 #[test]
 fn probe_machine() {
-    let sc = scenario("moysey2005-open", &[]);
+    let sc = scenario("moysey2005-open", &["extruder.conveying_length=0.0254"]);
     let solids = Solids::of(&sc);
     let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
-    let mut w = Watch::default();
-    for k in 0..6 {
-        w = run_checked(&mut sim, &solids, 1059, 5, |_| {});
+    for _ in 0..10 {
+        let w = run_checked(&mut sim, &solids, 2119, 5, |_| {});
         let inz = sim.particles.position.iter().filter(|x| x.z > 0.0508).count();
-        eprintln!("machine t={:.3}: {} pellets, downstream {inz}, {w:?}", sim.time, sim.particles.len());
-        let _ = k;
+        eprintln!(
+            "machine t={:.3}: {} pellets, downstream {inz}, removed {:?} {:?} kg, {:.1} s, overlap {:.3e}",
+            sim.time,
+            sim.particles.len(),
+            sim.counts.removed,
+            sim.counts.removed_mass,
+            w.seconds,
+            w.max_wall_overlap
+        );
     }
-    let _ = w;
 }

@@ -90,8 +90,9 @@ pub enum Placement {
         count: usize,
         max_attempts: usize,
     },
-    /// `count` sites drawn at random from a cubic lattice of pitch 2·R_max·1.01 filling
-    /// `region` clear of every wall (dense fills that random placement cannot reach).
+    /// `count` sites drawn at random from a face-centred cubic lattice (neighbours 2·R_max·1.01
+    /// apart) filling `region` clear of every wall (dense fills that random placement cannot
+    /// reach).
     Fill {
         region: Region,
         count: usize,
@@ -401,13 +402,16 @@ impl Scenario {
                 }
                 Placement::Fill { region, count } => {
                     let r_max = group.sizes.bounds().1;
-                    let pitch = 2.0 * r_max * 1.01;
+                    // Face-centred cubic sites 1 % further apart than touching spheres.
+                    let pitch = 2.0 * r_max * std::f64::consts::SQRT_2 * 1.01;
                     let (lo, hi) = region_bounds(region);
                     let wall_poses: Vec<(&Wall, screwdem::walls::WallPose)> =
                         sim.walls.iter().zip(poses.iter().copied()).collect();
                     let obstacles = Obstacles::new(2.0 * r_max, &self.settings.domain, &wall_poses);
-                    let mut sites: Vec<DVec3> = cubic_lattice(lo, hi, pitch, 0.5 * pitch, None)
+                    let basis = [DVec3::ZERO, DVec3::new(0.5, 0.5, 0.0), DVec3::new(0.5, 0.0, 0.5), DVec3::new(0.0, 0.5, 0.5)];
+                    let mut sites: Vec<DVec3> = cubic_lattice(lo, hi, pitch, 0.0, None)
                         .into_iter()
+                        .flat_map(|corner| basis.map(|b| corner + pitch * b))
                         .filter(|x| region.contains(*x) && obstacles.is_free(*x, r_max))
                         .collect();
                     drop(obstacles);
