@@ -1447,7 +1447,12 @@ mod debug_tmp {
         let c = view.cutaway.unwrap();
         for t in &m.triangles { for (k, v) in t.iter().enumerate() { let _ = k; if v.z > maxz { maxz = v.z; } } }
         eprintln!("max z {maxz}, cut {:?} meshcut {}", c, m.cut);
-        let q = DVec2::new(0.01, 0.001);
+        let q = DVec2::new(0.018, 0.004);
+        let mut v2 = view.clone();
+        v2.frame = Some([DVec3::new(0.0, -0.01, 0.0), DVec3::new(0.03, 0.02, 0.0)]);
+        v2.width = 600; v2.height = 600; v2.margin = [0.0;4];
+        scene.title = None; scene.notes.clear(); scene.scale_bar = None; scene.axes = false;
+        write_png(&render(&scene, &v2).unwrap(), Path::new("/tmp/pics/dbg.png")).unwrap();
         let f = m.solid.as_ref().unwrap();
         for x in [0.005, 0.01, 0.015, 0.02] { eprintln!("solid at {x}: {} {}", f(DVec3::new(x, 0.001, 0.0)), f(DVec3::new(x, 0.001, -0.0))); }
         for t in &m.triangles {
