@@ -267,17 +267,38 @@ fn interrupt_flag() -> Arc<AtomicBool> {
     flag
 }
 
+/// Progress: a bar on a terminal, plain periodic lines otherwise; nothing with `--quiet`.
 fn progress_printer(quiet: bool) -> impl FnMut(&Progress) {
+    use std::io::IsTerminal;
+    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::new(1000);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% ETA {eta:>5} {msg}")
+                .expect("valid progress template"),
+        );
+        bar
+    });
+    let mut last_line = std::time::Instant::now() - std::time::Duration::from_secs(3600);
     move |p: &Progress| {
-        if !quiet {
-            eprintln!(
-                "t = {:.4} / {:.4} s ({:5.1} %), {} particles, {:.3e} particle-steps/s",
-                p.time,
-                p.duration,
-                100.0 * p.time / p.duration,
-                p.particles,
-                p.particle_steps_per_second
-            );
+        let message = format!(
+            "t = {:.3}/{:.3} s, {} pellets, {:.2} kg/h out, {:.2e} particle-steps/s{}",
+            p.time,
+            p.duration,
+            p.particles,
+            p.throughput_kg_per_h,
+            p.particle_steps_per_second,
+            if p.lost > 0 { format!(", LOST {}", p.lost) } else { String::new() }
+        );
+        if let Some(bar) = &bar {
+            bar.set_position((1000.0 * p.time / p.duration).round() as u64);
+            bar.set_message(message);
+            if p.time >= p.duration {
+                bar.finish();
+            }
+        } else if !quiet && (last_line.elapsed().as_secs_f64() >= 10.0 || p.time >= p.duration) {
+            // Plain lines at most every 10 s of wall time, for logs.
+            eprintln!("{:5.1} % {message}", 100.0 * p.time / p.duration);
+            last_line = std::time::Instant::now();
         }
     }
 }

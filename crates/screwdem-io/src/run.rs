@@ -63,6 +63,9 @@ pub struct Progress {
     pub duration: f64,
     pub particles: usize,
     pub particle_steps_per_second: f64,
+    /// Mass flow through all sinks since the previous report (kg/h).
+    pub throughput_kg_per_h: f64,
+    pub lost: u64,
 }
 
 /// Particle counts in the summary.
@@ -320,6 +323,7 @@ fn drive(
     let mut last_checkpoint = Instant::now();
     let mut particle_steps: u64 = 0;
     let mut last_good = save(&sim, &driver, 0.0)?;
+    let mut last_report = (sim.time, sim.counts.removed_mass.iter().sum::<f64>());
     while sim.steps < total_steps {
         let n = sim.particles.len() as u64;
         if let Err(e) = sim.step() {
@@ -337,12 +341,17 @@ fn drive(
         if step.is_multiple_of(stats_every) {
             driver.stats.push(stats_row(&sim));
             let elapsed = started.elapsed().as_secs_f64();
+            let removed_mass: f64 = sim.counts.removed_mass.iter().sum();
+            let span = sim.time - last_report.0;
             progress(&Progress {
                 time: sim.time,
                 duration,
                 particles: sim.particles.len(),
                 particle_steps_per_second: if elapsed > 0.0 { particle_steps as f64 / elapsed } else { 0.0 },
+                throughput_kg_per_h: if span > 0.0 { (removed_mass - last_report.1) / span * 3600.0 } else { 0.0 },
+                lost: sim.counts.lost,
             });
+            last_report = (sim.time, removed_mass);
         }
         let interrupted = opts.interrupt.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
         if interrupted || last_checkpoint.elapsed().as_secs_f64() >= checkpoint_every {
