@@ -303,7 +303,13 @@ fn progress_printer(quiet: bool) -> impl FnMut(&Progress) {
     }
 }
 
-fn run_command(scenario: &Scenario, out: Option<PathBuf>, threads: Option<usize>, quiet: bool, force: bool) -> ExitCode {
+fn run_command(
+    scenario: &Scenario,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    quiet: bool,
+    force: bool,
+) -> ExitCode {
     let threads = match start_threads(threads) {
         Ok(t) => t,
         Err(code) => return code,
@@ -376,7 +382,12 @@ fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::pa
             eprintln!("{e}");
             ExitCode::from(EXIT_INTERRUPTED)
         }
-        Err(e @ RunError::Checkpoint(screwdem_io::checkpoint::CheckpointError::None(_) | screwdem_io::checkpoint::CheckpointError::AllCorrupt { .. })) => {
+        Err(
+            e @ RunError::Checkpoint(
+                screwdem_io::checkpoint::CheckpointError::None(_)
+                | screwdem_io::checkpoint::CheckpointError::AllCorrupt { .. },
+            ),
+        ) => {
             eprintln!("error: {e}");
             ExitCode::from(EXIT_BAD_INPUT)
         }
@@ -422,7 +433,9 @@ fn geometry_command(
         .filter(|m| only.is_empty() || only.contains(&m.name))
         .collect();
     let triangles: usize = meshes.iter().map(|m| m.triangles.len()).sum();
-    for (path, bytes) in [(stl, stl_bytes as fn(&[_]) -> Vec<u8>), (vtp, vtp_bytes)].into_iter().filter_map(|(p, f)| p.map(|p| (p, f))) {
+    for (path, bytes) in
+        [(stl, stl_bytes as fn(&[_]) -> Vec<u8>), (vtp, vtp_bytes)].into_iter().filter_map(|(p, f)| p.map(|p| (p, f)))
+    {
         if let Err(e) = screwdem_io::output::write_atomic(&path, &bytes(&meshes)) {
             eprintln!("error: cannot write {}: {e}", path.display());
             return ExitCode::from(EXIT_RUN_FAILURE);

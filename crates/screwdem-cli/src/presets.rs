@@ -24,7 +24,7 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "screw-section",
-        description: "periodic section of the conveying zone: 3 leads, 60 % fill, 100 rpm",
+        description: "periodic section of the conveying zone: 3 leads, 55 % fill, 100 rpm",
         toml: include_str!("../../../scenarios/screw-section.toml"),
     },
     Preset {

@@ -28,7 +28,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 use screwdem::walls::mesh::Triangle;
 use screwdem::walls::{Housing, Revolution, Screw};
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_1_SQRT_2, PI};
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
@@ -191,7 +191,7 @@ impl View {
             supersample: 3,
             cutaway: None,
             frame: None,
-            light: DVec3::new(-0.45, 0.6, 0.66),
+            light: DVec3::new(-0.35, 0.55, 0.76),
             background: [255, 255, 255],
             margin: [40.0; 4],
             outlines: true,
@@ -306,7 +306,7 @@ struct Raster {
     ss: f64,
     colour: Vec<[f32; 3]>,
     depth: Vec<f32>,
-    /// Object id per sample: 0 background, then meshes, then discs.
+    /// Object id per sample: 0 background, then meshes, their caps, discs.
     id: Vec<u32>,
 }
 
@@ -445,9 +445,10 @@ impl Raster {
     }
 }
 
-/// Lambert shading: ambient 0.3, diffuse 0.7 from `light`; `dim` for back faces.
+/// Lambert shading from a key light (`light`, weight 0.42) and a head light (along the view,
+/// weight 0.33) over an ambient 0.35, in screen coordinates; `dim` for back faces.
 fn shade(colour: Rgb, normal_screen: DVec3, light: DVec3, dim: f64) -> [f32; 3] {
-    let intensity = (0.3 + 0.7 * normal_screen.dot(light).max(0.0)) * dim;
+    let intensity = (0.35 + 0.42 * normal_screen.dot(light).max(0.0) + 0.33 * normal_screen.z.max(0.0)) * dim;
     colour.map(|c| (c as f64 * intensity).min(255.0) as f32)
 }
 
@@ -570,9 +571,11 @@ pub fn render(scene: &Scene, view: &View) -> Result<Image, RenderError> {
                 shi = shi.max(s);
             }
             let Some((x0, y0, x1, y1)) = raster.bounds(slo, shi) else { continue };
-            let fill = mesh.colour.map(|v| v as f32 * 0.62);
-            let hatch = mesh.colour.map(|v| v as f32 * 0.32);
-            let spacing = 9.0 * ss;
+            // A light tint of the mesh colour with dark 45° hatching, as in a section drawing.
+            let fill = mesh.colour.map(|v| 0.45 * v as f32 + 0.55 * 250.0);
+            let hatch = mesh.colour.map(|v| v as f32 * 0.45);
+            let spacing = 8.0 * ss;
+            let cap_id = (scene.meshes.len() + m) as u32 + 1;
             for y in y0..=y1 {
                 for x in x0..=x1 {
                     let q = sproj.unproject(x as f64 + 0.5, y as f64 + 0.5);
@@ -581,16 +584,16 @@ pub fn render(scene: &Scene, view: &View) -> Result<Image, RenderError> {
                     let k = y * raster.width + x;
                     if (t as f32) < raster.depth[k] && solid(on_screen + t * forward) {
                         raster.depth[k] = t as f32;
-                        raster.id[k] = m as u32 + 1;
+                        raster.id[k] = cap_id;
                         let diagonal = (x as f64 + y as f64).rem_euclid(spacing);
-                        raster.colour[k] = if diagonal < 1.2 * ss { hatch } else { fill };
+                        raster.colour[k] = if diagonal < 1.4 * ss { hatch } else { fill };
                     }
                 }
             }
         }
     }
     // Spheres.
-    let disc_base = scene.meshes.len() as u32 + 1;
+    let disc_base = 2 * scene.meshes.len() as u32 + 1;
     for (k, d) in discs.iter().enumerate() {
         let c = to_sample(d.centre);
         let rp = d.radius * sproj.scale;
@@ -698,12 +701,15 @@ fn annotate(image: &mut Image, scene: &Scene, proj: &Projection) -> Result<(), R
     if scene.axes {
         let origin = DVec2::new(62.0, h as f64 - 58.0);
         taken.push([origin.x - 55.0, origin.y - 55.0, origin.x + 55.0, origin.y + 55.0]);
-        let axes = [(DVec3::X, "x", RGBColor(200, 30, 30)), (DVec3::Y, "y", RGBColor(20, 150, 40)), (DVec3::Z, "z", RGBColor(30, 70, 210))];
+        let axes = [
+            (DVec3::X, "x", RGBColor(200, 30, 30)),
+            (DVec3::Y, "y", RGBColor(20, 150, 40)),
+            (DVec3::Z, "z", RGBColor(30, 70, 210)),
+        ];
         for (e, name, colour) in axes {
             let v = DVec2::new(e.dot(proj.right), -e.dot(proj.up)) * 40.0;
             let style = ShapeStyle { color: colour.to_rgba(), filled: false, stroke_width: 2 };
-            let tip_text;
-            if v.length() < 8.0 {
+            let tip_text = if v.length() < 8.0 {
                 // Along the line of sight: ⊙ toward the viewer, ⊗ away.
                 area.draw(&Circle::new(ipt(origin), 7, style)).map_err(err)?;
                 if e.dot(proj.forward) < 0.0 {
@@ -714,13 +720,13 @@ fn annotate(image: &mut Image, scene: &Scene, proj: &Projection) -> Result<(), R
                         area.draw(&PathElement::new(vec![ipt(origin - d), ipt(origin + d)], style)).map_err(err)?;
                     }
                 }
-                tip_text = origin + DVec2::new(10.0, 6.0);
+                origin + DVec2::new(10.0, 6.0)
             } else {
                 let tip = origin + v;
                 area.draw(&PathElement::new(vec![ipt(origin), ipt(tip)], style)).map_err(err)?;
                 arrow_head(&area, origin, tip, 9.0, colour).map_err(err)?;
-                tip_text = tip + v.normalize() * 11.0;
-            }
+                tip + v.normalize() * 11.0
+            };
             let style = font(17.0).color(&colour);
             area.draw(&Text::new(name, ipt(tip_text - DVec2::new(5.0, 9.0)), style)).map_err(err)?;
         }
@@ -734,10 +740,12 @@ fn annotate(image: &mut Image, scene: &Scene, proj: &Projection) -> Result<(), R
         let y = h as f64 - 28.0;
         let x0 = right_end - px;
         let style = ShapeStyle { color: BLACK.to_rgba(), filled: false, stroke_width: 3 };
-        area.draw(&PathElement::new(vec![ipt(DVec2::new(x0, y)), ipt(DVec2::new(right_end, y))], style)).map_err(err)?;
+        area.draw(&PathElement::new(vec![ipt(DVec2::new(x0, y)), ipt(DVec2::new(right_end, y))], style))
+            .map_err(err)?;
         for x in [x0, right_end] {
             let s = ShapeStyle { stroke_width: 2, ..style };
-            area.draw(&PathElement::new(vec![ipt(DVec2::new(x, y - 6.0)), ipt(DVec2::new(x, y + 6.0))], s)).map_err(err)?;
+            area.draw(&PathElement::new(vec![ipt(DVec2::new(x, y - 6.0)), ipt(DVec2::new(x, y + 6.0))], s))
+                .map_err(err)?;
         }
         let tx = (0.5 * (x0 + right_end) - 0.5 * tw).min(right_end - tw);
         area.draw(&Text::new(text.clone(), ipt(DVec2::new(tx, y - 26.0)), font(15.0).color(&BLACK))).map_err(err)?;
@@ -841,7 +849,9 @@ pub fn write_png(image: &Image, path: &Path) -> Result<(), RenderError> {
     let tmp = dir.join(format!(".{stem}.{}.tmp.png", std::process::id()));
     {
         let mut backend = BitMapBackend::new(&tmp, (image.width, image.height));
-        backend.blit_bitmap((0, 0), (image.width, image.height), &image.rgb).map_err(|e| RenderError::Draw(e.to_string()))?;
+        backend
+            .blit_bitmap((0, 0), (image.width, image.height), &image.rgb)
+            .map_err(|e| RenderError::Draw(e.to_string()))?;
         backend.present().map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
             RenderError::Draw(e.to_string())
@@ -901,8 +911,9 @@ impl PictureView {
 const SCREW_COLOUR: Rgb = [84, 126, 190];
 const TORPEDO_COLOUR: Rgb = [222, 140, 62];
 const HOUSING_COLOUR: Rgb = [206, 204, 198];
-const BACK_COLOUR: Rgb = [176, 164, 140];
-const PALETTE: [Rgb; 6] = [[120, 170, 110], [190, 110, 150], [110, 160, 190], [200, 170, 90], [150, 130, 200], [160, 160, 160]];
+const BACK_COLOUR: Rgb = [226, 218, 200];
+const PALETTE: [Rgb; 6] =
+    [[120, 170, 110], [190, 110, 150], [110, 160, 190], [200, 170, 90], [150, 130, 200], [160, 160, 160]];
 
 /// Membership test of the solid inside a surface of revolution whose particles live outside
 /// (a torpedo): within its axial range and radius.
@@ -920,17 +931,24 @@ fn revolution_solid(r: &Revolution) -> SolidFn {
     })
 }
 
+/// A flat disc of radius `radius` centred on `centre`, facing `normal` (90 segments).
+fn end_disc(centre: DVec3, normal: DVec3, radius: f64) -> Vec<Triangle> {
+    if radius <= 0.0 {
+        return Vec::new();
+    }
+    let (u, v) = screwdem::walls::perpendicular_basis(normal);
+    let n = 90;
+    let at = |k: usize| {
+        let a = 2.0 * PI * k as f64 / n as f64;
+        centre + radius * (a.cos() * u + a.sin() * v)
+    };
+    (0..n).map(|k| [centre, at(k), at(k + 1)]).collect()
+}
+
 /// Clips triangles to a box (the scenario's domain), to bound infinite planes.
 fn clip_to_box(triangles: &[Triangle], lo: DVec3, hi: DVec3) -> Vec<Triangle> {
     let mut out = triangles.to_vec();
-    for (n, p) in [
-        (DVec3::X, hi),
-        (-DVec3::X, lo),
-        (DVec3::Y, hi),
-        (-DVec3::Y, lo),
-        (DVec3::Z, hi),
-        (-DVec3::Z, lo),
-    ] {
+    for (n, p) in [(DVec3::X, hi), (-DVec3::X, lo), (DVec3::Y, hi), (-DVec3::Y, lo), (DVec3::Z, hi), (-DVec3::Z, lo)] {
         out = out.iter().flat_map(|t| clip_triangle(t, p, n).0).collect();
     }
     out
@@ -964,34 +982,60 @@ pub fn geometry_picture(
     (width, height): (u32, u32),
 ) -> (Scene, View) {
     let mut scene = Scene { axes: true, ..Scene::default() };
-    let bounds = scenario.settings.domain.bounds;
     let spec_of = |name: &str| scenario.walls.iter().find(|w| w.name == name);
+    // Infinite planes are drawn within the box of the other walls (padded), else the domain.
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for m in meshes.iter().filter(|m| spec_of(&m.name).is_some_and(|s| !matches!(s.shape, WallShape::Plane(_)))) {
+        for v in m.triangles.iter().flatten() {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+    }
+    let plane_box = if lo.x.is_finite() {
+        let pad = 0.02 * (hi - lo).max_element();
+        Some((lo - pad, hi + pad))
+    } else {
+        scenario.settings.domain.bounds
+    };
     let mut palette = PALETTE.iter().cycle();
     for m in meshes {
         let Some(spec) = spec_of(&m.name) else { continue };
+        let mut triangles = m.triangles.clone();
         let (colour, solid, section_lines) = match &spec.shape {
-            WallShape::Screw(_) => {
+            WallShape::Screw(screw) => {
+                // Close the root's ends (the rotation is about the screw's own axis, z).
+                let d = screw.dimensions();
+                triangles.extend(end_disc(DVec3::new(0.0, 0.0, d.start), -DVec3::Z, d.root_radius));
+                triangles.extend(end_disc(DVec3::new(0.0, 0.0, d.end), DVec3::Z, d.root_radius));
                 let wall = spec.build();
                 let pose = wall.pose(time);
                 let solid: SolidFn = Arc::new(move |p| wall.escaped(&pose, p));
                 (SCREW_COLOUR, Some(solid), false)
             }
             WallShape::Revolution(r) if r.meridian_normal().y > 0.0 => {
-                let colour = if m.name.starts_with("torpedo") { TORPEDO_COLOUR } else { *palette.next().expect("cycle") };
+                let (centre, axis) = r.axis();
+                let (a, b) = r.meridian();
+                triangles.extend(end_disc(centre + a.x * axis, -axis, a.y));
+                triangles.extend(end_disc(centre + b.x * axis, axis, b.y));
+                let colour =
+                    if m.name.starts_with("torpedo") { TORPEDO_COLOUR } else { *palette.next().expect("cycle") };
                 (colour, Some(revolution_solid(r)), false)
             }
             WallShape::Revolution(_) | WallShape::Housing(_) => (HOUSING_COLOUR, None, true),
-            WallShape::Plane(_) if m.name == "back" => (BACK_COLOUR, None, true),
-            _ => (*palette.next().expect("cycle"), None, true),
-        };
-        let triangles = match (&spec.shape, bounds) {
-            (WallShape::Plane(_), Some((lo, hi))) => clip_to_box(&m.triangles, lo, hi),
-            _ => m.triangles.clone(),
+            WallShape::Plane(_) => {
+                if let Some((lo, hi)) = plane_box {
+                    triangles = clip_to_box(&triangles, lo, hi);
+                }
+                let colour = if m.name == "back" { BACK_COLOUR } else { *palette.next().expect("cycle") };
+                (colour, None, true)
+            }
+            WallShape::Polygon(_) => (*palette.next().expect("cycle"), None, true),
         };
         scene.meshes.push(Mesh { name: m.name.clone(), colour, triangles, cut: false, section_lines, solid });
     }
     let mut v = match view {
-        PictureView::Iso => View::new(DVec3::new(1.0, -0.85, -0.75), DVec3::Y, width, height),
+        PictureView::Iso => View::new(DVec3::new(1.0, -0.8, -0.55), DVec3::Y, width, height),
         PictureView::Side | PictureView::Exit => View::new(DVec3::X, DVec3::Y, width, height),
         PictureView::Front => View::new(-DVec3::Z, DVec3::Y, width, height),
     };
@@ -1080,7 +1124,8 @@ fn extruder_picture(
     let half_b = 0.5 * sd.axial_flight_width;
     let pitch = sd.lead / sd.starts as f64;
     // Rotation angle of the screw about +z at the picture's time.
-    let phase = scenario.walls.iter().find(|w| w.name == "screw").and_then(|w| w.rotation).map_or(0.0, |r| r.rate * time);
+    let phase =
+        scenario.walls.iter().find(|w| w.name == "screw").and_then(|w| w.rotation).map_or(0.0, |r| r.rate * time);
     let s0 = parts.opening_end;
     let at_s = |s: f64| s0 + s * d;
     let sp = |psi_deg: f64, r: f64, u: f64, z: f64| screw_point(&parts.screw, phase, psi_deg.to_radians(), r, u, z);
@@ -1094,7 +1139,8 @@ fn extruder_picture(
         "screw: {} rpm, clockwise seen from +z (right-handed flight, conveys toward +z) · V_b = πDN = {:.4} m/s",
         info.screw_rpm, info.barrel_speed
     );
-    let frame_note = "frame: z = screw axis toward the exit, y up, origin on the axis at the centre of the feed opening";
+    let frame_note =
+        "frame: z = screw axis toward the exit, y up, origin on the axis at the centre of the feed opening";
     let scale = |scene: &mut Scene| scene.scale_bar = Some((d, format!("1 D = {}", mm(d))));
     match view {
         PictureView::Iso | PictureView::Side => {
@@ -1103,89 +1149,16 @@ fn extruder_picture(
             scene.title = Some(format!(
                 "{}: {}",
                 scenario.name,
-                if info.periodic_leads.is_some() { "periodic screw section, barrel cut at x = 0" } else { "the machine, housing cut at x = 0" }
+                if info.periodic_leads.is_some() {
+                    "periodic screw section, barrel cut at x = 0"
+                } else {
+                    "the machine, housing cut at x = 0"
+                }
             ));
             scene.notes.push(frame_note.into());
             scene.notes.push(rotation_note);
-            // Screw features, on the far (+x) side facing the viewer.
-            let psi = if view == PictureView::Side { 180.0 } else { 150.0 };
-            let z_feat = if info.periodic_leads.is_some() { pitch * 1.5 } else { at_s(2.0) };
-            scene.labels.push(
-                Label::new(sp(psi, rs, 0.5 * pitch, z_feat), format!("screw root, R_s = {}", mm(rs))).toward(0.2, -1.0, 90.0),
-            );
-            scene.labels.push(
-                Label::new(sp(psi, sd.flight_radius, 0.0, z_feat + pitch), format!("flight land, e = {} (b = {} axially)", mm(info.axial_flight_width * info.helix_angle_barrel.cos()), mm(info.axial_flight_width)))
-                    .toward(0.3, 1.0, 100.0),
-            );
-            scene.labels.push(
-                Label::new(sp(psi, mid_r, half_b, z_feat + 2.0 * pitch), "advancing face (x* = 0)\npushes the pellets")
-                    .toward(0.5, -1.0, 110.0),
-            );
-            scene.labels.push(
-                Label::new(sp(psi, mid_r, pitch - half_b, z_feat + 2.0 * pitch), "retreating face (x* = 1)")
-                    .toward(0.6, 1.0, 120.0),
-            );
-            if let Some(h) = &parts.housing {
-                let hd = h.dimensions();
-                let (w, yw) = h.rim();
-                let yt = hd.throat_top;
-                let spread = (hd.hopper_top - yt) * hd.hopper_angle.tan();
-                let wt = h.plus_x_wall(yt);
-                let ym = 0.5 * (yw + yt);
-                scene.labels.push(
-                    Label::new(
-                        DVec3::new(wt + 0.5 * spread, 0.5 * (yt + hd.hopper_top), 0.0),
-                        format!("hopper, walls {:.0}° from vertical", hd.hopper_angle.to_degrees()),
-                    )
-                    .toward(0.3, 1.0, 60.0),
-                );
-                scene.labels.push(
-                    Label::new(
-                        DVec3::new(h.plus_x_wall(ym), ym, -0.25 * hd.opening_length),
-                        format!("throat, +x wall undercut {:.0}°", hd.undercut_angle.to_degrees()),
-                    )
-                    .toward(-1.0, 0.6, 80.0),
-                );
-                scene.labels.push(
-                    Label::new(
-                        DVec3::new(0.2 * w, yt, 0.5 * hd.opening_length),
-                        "throat end wall, z = L_feed/2 (s = 0)",
-                    )
-                    .toward(1.0, 0.6, 80.0),
-                );
-                scene.labels.push(
-                    Label::new(
-                        DVec3::new(w, yw, 0.25 * hd.opening_length),
-                        format!(
-                            "feed opening {} × {} (2 D × 0.98 D)",
-                            mm(hd.opening_length),
-                            mm(hd.opening_width)
-                        ),
-                    )
-                    .toward(1.0, -0.3, 90.0),
-                );
-                scene.labels.push(Label::new(DVec3::new(0.0, -0.6 * rb, hd.back), "back wall, z = −L_feed/2").toward(-1.0, -0.5, 60.0));
-                scene.labels.push(
-                    Label::new(DVec3::new(0.0, -rb, at_s(3.5)), format!("barrel, D = {} (near half cut away)", mm(d)))
-                        .toward(0.0, -1.0, 60.0),
-                );
-                scene.labels.push(Label::new(DVec3::ZERO, "origin").toward(-1.0, -1.0, 50.0));
-            }
-            match parts.torpedo {
-                Some((c0, c1, t1, _)) => {
-                    scene.labels.push(Label::new(DVec3::new(0.0, rs + 0.5 * (rb - rs), 0.5 * (c0 + c1)), "torpedo").toward(0.5, 1.0, 70.0));
-                    scene.labels.push(Label::new(DVec3::new(0.0, 0.0, t1), format!("restricted exit, s = {:.1} D", (t1 - s0) / d)).toward(1.0, -0.4, 60.0));
-                }
-                None if info.periodic_leads.is_none() => {
-                    scene.labels.push(
-                        Label::new(DVec3::new(0.0, rb, parts.barrel_end), format!("open exit, s = {:.0} D", (parts.barrel_end - s0) / d))
-                            .toward(1.0, 0.5, 60.0),
-                    );
-                }
-                None => {}
-            }
             if view == PictureView::Side && info.periodic_leads.is_none() {
-                // An s scale under the barrel.
+                // An s scale under the barrel (placed first: the other labels keep clear of it).
                 let y = -rb - 0.18 * d;
                 let n = ((parts.barrel_end - s0) / d).floor() as i32;
                 let mut pts = vec![DVec3::new(0.0, y, at_s(0.0)), DVec3::new(0.0, y, at_s(n as f64))];
@@ -1199,27 +1172,167 @@ fn extruder_picture(
                 }
                 scale(scene);
             }
+            // Screw features, on the side facing the viewer.
+            // Screw features where they face the viewer: from −x the advancing face shows below
+            // the axis and the retreating face above it; from the iso direction (above, −x, +z)
+            // only the advancing face shows.
+            let side = view == PictureView::Side;
+            let psi = if side { 180.0 } else { 150.0 };
+            let z_feat = if info.periodic_leads.is_some() { pitch * 1.5 } else { at_s(if side { 1.5 } else { 2.0 }) };
+            let e = info.axial_flight_width * info.helix_angle_barrel.cos();
+            scene.labels.push(
+                Label::new(
+                    sp(psi, rs, 0.5 * pitch, z_feat),
+                    format!(
+                        "screw root, R_s = {}; channel H = {} deep,\nW = {} wide normal to the flight",
+                        mm(rs),
+                        mm(info.channel_depth),
+                        mm(info.channel_width)
+                    ),
+                )
+                .toward(0.2, -1.0, 90.0),
+            );
+            scene.labels.push(
+                Label::new(
+                    sp(psi, sd.flight_radius, 0.0, z_feat + pitch),
+                    format!("flight land, e = {} (b = e/cos φ_b = {} axially)", mm(e), mm(info.axial_flight_width)),
+                )
+                .toward(0.3, 1.0, 100.0),
+            );
+            scene.labels.push(
+                Label::new(
+                    sp(if side { 215.0 } else { psi }, mid_r, half_b, z_feat + 2.0 * pitch),
+                    "advancing face (x* = 0)\npushes the pellets",
+                )
+                .toward(0.5, -1.0, 110.0),
+            );
+            if side {
+                scene.labels.push(
+                    Label::new(sp(145.0, mid_r, pitch - half_b, z_feat + 2.0 * pitch), "retreating face (x* = 1)")
+                        .toward(0.6, 1.0, 120.0),
+                );
+            }
+            if let Some(h) = &parts.housing {
+                let hd = h.dimensions();
+                let (w, yw) = h.rim();
+                let yt = hd.throat_top;
+                let spread = (hd.hopper_top - yt) * hd.hopper_angle.tan();
+                let wt = h.plus_x_wall(yt);
+                scene.labels.push(
+                    Label::new(
+                        DVec3::new(wt + 0.5 * spread, 0.5 * (yt + hd.hopper_top), 0.0),
+                        format!("hopper, walls {:.0}° from vertical", hd.hopper_angle.to_degrees()),
+                    )
+                    .toward(0.3, 1.0, 60.0),
+                );
+                scene.labels.push(
+                    Label::new(
+                        DVec3::new(
+                            h.plus_x_wall(yt - 0.2 * (yt - yw)),
+                            yt - 0.2 * (yt - yw),
+                            -0.25 * hd.opening_length,
+                        ),
+                        format!("throat, +x wall undercut {:.0}°", hd.undercut_angle.to_degrees()),
+                    )
+                    .toward(-1.0, 0.6, 80.0),
+                );
+                scene.labels.push(
+                    Label::new(
+                        DVec3::new(0.2 * w, yt, 0.5 * hd.opening_length),
+                        "throat end wall, z = L_feed/2 (s = 0)",
+                    )
+                    .toward(1.0, 0.6, 80.0),
+                );
+                let opening =
+                    format!("feed opening {} × {} (2 D × 0.98 D)", mm(hd.opening_length), mm(hd.opening_width));
+                if view == PictureView::Side {
+                    scene.labels.push(
+                        Label::new(DVec3::new(0.0, rb, -0.3 * hd.opening_length), opening).toward(0.6, 1.0, 110.0),
+                    );
+                    scene.labels.push(
+                        Label::new(
+                            DVec3::new(0.5 * rb, 0.866 * rb, at_s(2.5)),
+                            format!("barrel, D = {} (near half cut away)", mm(d)),
+                        )
+                        .toward(0.0, 1.0, 70.0),
+                    );
+                    scene.labels.push(Label::new(DVec3::ZERO, "origin").toward(-0.5, -1.0, 60.0));
+                } else {
+                    scene
+                        .labels
+                        .push(Label::new(DVec3::new(w, yw, 0.25 * hd.opening_length), opening).toward(1.0, -0.3, 90.0));
+                    scene.labels.push(
+                        Label::new(
+                            DVec3::new(0.0, -rb, at_s(3.5)),
+                            format!("barrel, D = {} (near half cut away)", mm(d)),
+                        )
+                        .toward(0.0, -1.0, 60.0),
+                    );
+                }
+                scene.labels.push(
+                    Label::new(DVec3::new(0.0, -0.6 * rb, hd.back), "back wall, z = −L_feed/2")
+                        .toward(-1.0, -0.5, 60.0),
+                );
+            }
+            match parts.torpedo {
+                Some((c0, c1, t1, _)) => {
+                    scene.labels.push(
+                        Label::new(DVec3::new(0.0, rs + 0.5 * (rb - rs), 0.5 * (c0 + c1)), "torpedo")
+                            .toward(0.5, 1.0, 70.0),
+                    );
+                    scene.labels.push(
+                        Label::new(DVec3::new(0.0, 0.0, t1), format!("restricted exit, s = {:.1} D", (t1 - s0) / d))
+                            .toward(1.0, -0.4, 60.0),
+                    );
+                }
+                None if info.periodic_leads.is_none() => {
+                    scene.labels.push(
+                        Label::new(
+                            DVec3::new(0.0, rb, parts.barrel_end),
+                            format!("open exit, s = {:.0} D", (parts.barrel_end - s0) / d),
+                        )
+                        .toward(1.0, 0.5, 60.0),
+                    );
+                }
+                None => {}
+            }
             if view == PictureView::Iso {
-                rotation_arrow(scene, parts.barrel_end + 0.15 * d, 0.7 * rb);
+                let z = parts.barrel_end + 0.3 * d;
+                rotation_arrow(scene, z, 0.9 * rb);
+                scene
+                    .labels
+                    .push(Label::new(DVec3::new(0.0, 0.9 * rb, z), "clockwise seen from +z").toward(1.0, 0.6, 50.0));
             }
         }
         PictureView::Front => {
             set_cut(scene, &[]);
             v.cutaway = Some(Cutaway { point: DVec3::ZERO, normal: DVec3::Z, discs: true });
-            scene.title = Some(format!("{}: cross-section at z = 0 (centre of the feed opening), seen from +z", scenario.name));
+            scene.title =
+                Some(format!("{}: cross-section at z = 0 (centre of the feed opening), seen from +z", scenario.name));
             scene.notes.push(frame_note.into());
             scene.notes.push(rotation_note);
             rotation_arrow(scene, 0.0, 0.55 * rs);
-            scene.labels.push(Label::new(DVec3::new(0.0, 0.55 * rs, 0.0), "rotation: clockwise seen from +z").toward(-0.6, 1.0, 70.0));
+            scene.labels.push(
+                Label::new(DVec3::new(0.0, 0.55 * rs, 0.0), "rotation: clockwise seen from +z").toward(-0.6, 1.0, 70.0),
+            );
             // The flight's section at z = 0: where the centre helix is within b/2 of z = 0.
             let c = parts.screw.helix_constant();
             let psi_flight = phase + (0.0 - sd.phase_offset) / c;
-            let psi_flight = psi_flight - (psi_flight / (2.0 * PI) * sd.starts as f64).round() * 2.0 * PI / sd.starts as f64;
+            let psi_flight =
+                psi_flight - (psi_flight / (2.0 * PI) * sd.starts as f64).round() * 2.0 * PI / sd.starts as f64;
             let fp = DVec3::new(mid_r * psi_flight.cos(), mid_r * psi_flight.sin(), 0.0);
             scene.labels.push(Label::new(fp, "flight (cut at z = 0)").toward(0.3, -1.0, 120.0));
             let root = DVec3::new(0.0, -0.6 * rs, 0.0);
-            scene.labels.push(Label::new(root, format!("screw root R_s = {}\n(solid, hatched)", mm(rs))).toward(-0.6, -1.0, 110.0));
-            scene.labels.push(Label::new(DVec3::new(-rb * 0.70710678, -rb * 0.70710678, 0.0), format!("barrel R_b = {}", mm(rb))).toward(-1.0, -0.5, 60.0));
+            scene.labels.push(
+                Label::new(root, format!("screw root R_s = {}\n(solid, hatched)", mm(rs))).toward(-0.6, -1.0, 110.0),
+            );
+            scene.labels.push(
+                Label::new(
+                    DVec3::new(-rb * FRAC_1_SQRT_2, -rb * FRAC_1_SQRT_2, 0.0),
+                    format!("barrel R_b = {}", mm(rb)),
+                )
+                .toward(-1.0, -0.5, 60.0),
+            );
             if let Some(h) = &parts.housing {
                 let hd = h.dimensions();
                 let (w, yw) = h.rim();
@@ -1252,28 +1365,43 @@ fn extruder_picture(
                     .toward(1.0, 0.2, 70.0),
                 );
                 scene.labels.push(
-                    Label::new(DVec3::new(w, 0.5 * (yw + yt), 0.0), "a vertical wall\nwould stand here").toward(-0.4, 1.0, 150.0),
+                    Label::new(DVec3::new(w, 0.5 * (yw + yt), 0.0), "a vertical wall\nwould stand here")
+                        .toward(-0.4, 1.0, 150.0),
                 );
                 scene.labels.push(
-                    Label::new(DVec3::new(-w, 0.5 * (yw + yt), 0.0), format!("−x throat wall (vertical), x = −W/2 = −{}", mm(w)))
-                        .toward(-1.0, 0.3, 60.0),
+                    Label::new(
+                        DVec3::new(-w, 0.5 * (yw + yt), 0.0),
+                        format!("−x throat wall (vertical), x = −W/2 = −{}", mm(w)),
+                    )
+                    .toward(-1.0, 0.3, 60.0),
                 );
                 scene.labels.push(
-                    Label::new(DVec3::new(w, yw, 0.0), format!("rim of the opening, y = √(R_b² − (W/2)²) = {}", mm(yw)))
-                        .toward(1.0, -0.6, 90.0),
+                    Label::new(
+                        DVec3::new(w, yw, 0.0),
+                        format!("rim of the opening, y = √(R_b² − (W/2)²) = {}", mm(yw)),
+                    )
+                    .toward(1.0, -0.6, 90.0),
                 );
                 let spread = (hd.hopper_top - yt) * hd.hopper_angle.tan();
                 scene.labels.push(
                     Label::new(
                         DVec3::new(-w - 0.5 * spread, 0.5 * (yt + hd.hopper_top), 0.0),
-                        format!("hopper, {:.0}° from vertical,\ntop at y = {}", hd.hopper_angle.to_degrees(), mm(hd.hopper_top)),
+                        format!(
+                            "hopper, {:.0}° from vertical,\ntop at y = {}",
+                            hd.hopper_angle.to_degrees(),
+                            mm(hd.hopper_top)
+                        ),
                     )
                     .toward(-1.0, 0.3, 60.0),
                 );
                 scene.labels.push(
-                    Label::new(DVec3::new(wt, yt, 0.0), format!("throat top, y = R_b + {} = {}", mm(yt - rb), mm(yt))).toward(1.0, 0.3, 70.0),
+                    Label::new(DVec3::new(wt, yt, 0.0), format!("throat top, y = R_b + {} = {}", mm(yt - rb), mm(yt)))
+                        .toward(1.0, 0.3, 70.0),
                 );
-                scene.labels.push(Label::new(DVec3::new(0.0, -0.6 * rb, hd.back), "back wall (z = −L_feed/2)").toward(1.0, -0.7, 100.0));
+                scene.labels.push(
+                    Label::new(DVec3::new(-1.25 * rb, -0.8 * rb, hd.back), "back wall (z = −L_feed/2), behind")
+                        .toward(-1.0, -0.7, 60.0),
+                );
             }
             scale(scene);
         }
@@ -1282,38 +1410,68 @@ fn extruder_picture(
             v.cutaway = Some(Cutaway { point: DVec3::ZERO, normal: -DVec3::X, discs: true });
             let flights_end = sd.end;
             let z_end = parts.barrel_end;
-            v.frame = Some([DVec3::new(-rb, -rb - 0.1 * d, flights_end - 1.2 * d), DVec3::new(rb, rb + 0.1 * d, z_end + 0.25 * d)]);
+            v.frame = Some([
+                DVec3::new(-rb, -rb - 0.1 * d, flights_end - 1.2 * d),
+                DVec3::new(rb, rb + 0.1 * d, z_end + 0.25 * d),
+            ]);
             v.margin = [60.0, 60.0, 90.0, 60.0];
             scene.title = Some(format!("{}: the exit, cut at x = 0, seen from −x", scenario.name));
             scene.notes.push(frame_note.into());
-            scene.labels.push(Label::new(DVec3::new(0.0, -0.5 * (rs + rb), flights_end - 0.5 * pitch), "screw (cut, hatched)").toward(-0.5, -1.0, 60.0));
             scene.labels.push(
-                Label::new(DVec3::new(0.0, rb, flights_end - 0.7 * d), format!("barrel, D = {}", mm(d))).toward(0.0, 1.0, 40.0),
+                Label::new(DVec3::new(0.0, -0.3 * rs, flights_end - 0.8 * d), "screw (cut, hatched)")
+                    .toward(-0.5, -1.0, 60.0),
             );
             scene.labels.push(
-                Label::new(DVec3::new(0.0, rs, flights_end), format!("end of the flights, s = {:.0} D", (flights_end - s0) / d))
-                    .toward(-0.4, 1.0, 90.0),
+                Label::new(DVec3::new(0.0, rb, flights_end - 0.7 * d), format!("barrel, D = {}", mm(d)))
+                    .toward(0.0, 1.0, 40.0),
+            );
+            scene.labels.push(
+                Label::new(
+                    DVec3::new(0.0, rs, flights_end),
+                    format!("end of the flights, s = {:.0} D", (flights_end - s0) / d),
+                )
+                .toward(-0.4, 1.0, 90.0),
             );
             match parts.torpedo {
                 Some((c0, c1, t1, gap)) => {
                     scene.labels.push(
-                        Label::new(DVec3::new(0.0, -0.5 * (rs + rb - gap), 0.5 * (c0 + c1)), format!("torpedo cone, {} long\n(root radius → R_b − g)", mm(c1 - c0)))
-                            .toward(0.0, -1.0, 70.0),
+                        Label::new(
+                            DVec3::new(0.0, -0.5 * (rs + rb - gap), 0.5 * (c0 + c1)),
+                            format!("torpedo cone, {} long\n(root radius → R_b − g)", mm(c1 - c0)),
+                        )
+                        .toward(0.0, -1.0, 70.0),
                     );
                     scene.labels.push(
-                        Label::new(DVec3::new(0.0, -0.5 * (rb - gap), 0.5 * (c1 + t1)), format!("torpedo cylinder, {} long,\nradius {}", mm(t1 - c1), mm(rb - gap)))
-                            .toward(0.3, -1.0, 70.0),
+                        Label::new(
+                            DVec3::new(0.0, -0.5 * (rb - gap), 0.5 * (c1 + t1)),
+                            format!("torpedo cylinder, {} long,\nradius {}", mm(t1 - c1), mm(rb - gap)),
+                        )
+                        .toward(0.3, -1.0, 70.0),
                     );
+                    // Dimension arrows across the gap.
+                    let zg = c1 + 0.3 * (t1 - c1);
+                    let mid = DVec3::new(0.0, rb - 0.5 * gap, zg);
+                    for y in [rb, rb - gap] {
+                        scene.lines.push(Polyline::annotation(
+                            vec![mid, DVec3::new(0.0, y, zg)],
+                            [200, 30, 30],
+                            2.0,
+                            true,
+                        ));
+                    }
+                    scene.labels.push(Label::new(mid, format!("annular gap g = {}", mm(gap))).toward(-0.3, 1.0, 60.0));
                     scene.labels.push(
-                        Label::new(DVec3::new(0.0, rb - 0.5 * gap, 0.5 * (c1 + t1)), format!("annular gap g = {}", mm(gap))).toward(0.3, 1.0, 60.0),
-                    );
-                    scene.labels.push(
-                        Label::new(DVec3::new(0.0, 0.0, t1), format!("barrel end, s = {:.0} D:\npellets leave through the gap", (t1 - s0) / d)).toward(1.0, 0.3, 60.0),
+                        Label::new(
+                            DVec3::new(0.0, 0.0, t1),
+                            format!("barrel end, s = {:.0} D:\npellets leave through the gap", (t1 - s0) / d),
+                        )
+                        .toward(1.0, 0.3, 60.0),
                     );
                 }
                 None => {
                     scene.labels.push(
-                        Label::new(DVec3::new(0.0, 0.0, z_end), format!("open exit, s = {:.0} D", (z_end - s0) / d)).toward(1.0, 0.3, 60.0),
+                        Label::new(DVec3::new(0.0, 0.0, z_end), format!("open exit, s = {:.0} D", (z_end - s0) / d))
+                            .toward(1.0, 0.3, 60.0),
                     );
                 }
             }
@@ -1412,6 +1570,25 @@ mod tests {
     }
 
     #[test]
+    fn the_feed_section_of_the_paper_machine_shows_the_hatched_screw() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/moysey2005-open.toml");
+        let text = std::fs::read_to_string(path).expect("preset file");
+        let scenario = Scenario::parse("moysey2005-open.toml", &text).expect("valid preset");
+        let resolution = screwdem::walls::mesh::Resolution::new(6f64.to_radians(), 8e-3);
+        let meshes = crate::geometry::wall_meshes(&scenario, 0.0, &resolution, 0.2);
+        let (scene, view) = geometry_picture(&scenario, &meshes, PictureView::Front, 0.0, (500, 400));
+        assert!(view.cutaway.is_some() && scene.labels.len() > 5);
+        let image = render(&scene, &view).expect("renders");
+        // The hatched cap of the screw (a light tint of its blue) fills part of the picture.
+        let cap = SCREW_COLOUR.map(|v| (0.45 * v as f32 + 0.55 * 250.0).round() as i32);
+        let near_cap = (0..image.height)
+            .flat_map(|y| (0..image.width).map(move |x| (x, y)))
+            .filter(|&(x, y)| image.pixel(x, y).iter().zip(cap).all(|(&c, t)| (c as i32 - t).abs() <= 3))
+            .count();
+        assert!(near_cap > 2000, "only {near_cap} pixels of the screw's cap");
+    }
+
+    #[test]
     fn the_png_is_written_with_signature_and_size() {
         let (mut scene, view) = triangle_scene();
         scene.title = Some("one triangle".into());
@@ -1428,43 +1605,5 @@ mod tests {
         let height = u32::from_be_bytes(bytes[20..24].try_into().expect("4 bytes"));
         assert_eq!((width, height), (200, 100));
         std::fs::remove_dir_all(&dir).expect("cleans up");
-    }
-}
-#[cfg(test)]
-mod debug_tmp {
-    use super::*;
-    #[test]
-    fn dbg_flight_cap() {
-        let text = std::fs::read_to_string("../../scenarios/moysey2005-open.toml").unwrap();
-        let s = Scenario::parse("x", &text).unwrap();
-        let res = crate::geometry::default_resolution();
-        let meshes: Vec<_> = crate::geometry::wall_meshes(&s, 0.0, &res, 0.1).into_iter().filter(|m| m.name == "screw").collect();
-        let (mut scene, view) = geometry_picture(&s, &meshes, PictureView::Front, 0.0, (400, 400));
-        scene.labels.clear();
-        scene.lines.clear();
-        let m = &scene.meshes[0];
-        let mut maxz = f64::NEG_INFINITY;
-        let c = view.cutaway.unwrap();
-        for t in &m.triangles { for (k, v) in t.iter().enumerate() { let _ = k; if v.z > maxz { maxz = v.z; } } }
-        eprintln!("max z {maxz}, cut {:?} meshcut {}", c, m.cut);
-        let q = DVec2::new(0.018, 0.004);
-        let mut v2 = view.clone();
-        v2.frame = Some([DVec3::new(0.0, -0.01, 0.0), DVec3::new(0.03, 0.02, 0.0)]);
-        v2.width = 600; v2.height = 600; v2.margin = [0.0;4];
-        scene.title = None; scene.notes.clear(); scene.scale_bar = None; scene.axes = false;
-        write_png(&render(&scene, &v2).unwrap(), Path::new("/tmp/pics/dbg.png")).unwrap();
-        let f = m.solid.as_ref().unwrap();
-        for x in [0.005, 0.01, 0.015, 0.02] { eprintln!("solid at {x}: {} {}", f(DVec3::new(x, 0.001, 0.0)), f(DVec3::new(x, 0.001, -0.0))); }
-        for t in &m.triangles {
-            let (parts, _) = clip_triangle(t, c.point, c.normal);
-            for p in parts {
-                let (a, b, cc) = (p[0].truncate(), p[1].truncate(), p[2].truncate());
-                let e = |u: DVec2, v: DVec2| (v - u).perp_dot(q - u);
-                let (e0, e1, e2) = (e(a, b), e(b, cc), e(cc, a));
-                if (e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0) || (e0 <= 0.0 && e1 <= 0.0 && e2 <= 0.0) {
-                    eprintln!("covering: {:?}", p);
-                }
-            }
-        }
     }
 }

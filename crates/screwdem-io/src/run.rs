@@ -13,13 +13,13 @@
 //! A run can be interrupted (the caller sets the `interrupt` flag, e.g. on Ctrl-C): it writes a
 //! checkpoint and its outputs so far and stops; [`resume`] continues it bit for bit.
 
+use crate::checkpoint::{self, Checkpoint, DriverState};
 use crate::output::vtk::{Field, PointArray, collection, polydata};
 use crate::output::{CsvTable, write_atomic};
 use crate::scenario::{Scenario, ScenarioError};
 use screwdem::Simulation;
 use screwdem::simulation::StepError;
 use serde::Serialize;
-use crate::checkpoint::{self, Checkpoint, DriverState};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -393,10 +393,16 @@ fn drive(
             .sinks
             .iter()
             .enumerate()
-            .map(|(k, s)| SinkCount { name: s.name.clone(), removed: sim.counts.removed[k], removed_mass_kg: sim.counts.removed_mass[k] })
+            .map(|(k, s)| SinkCount {
+                name: s.name.clone(),
+                removed: sim.counts.removed[k],
+                removed_mass_kg: sim.counts.removed_mass[k],
+            })
             .collect(),
         escapes: sim.counts.escapes.clone(),
-        kinetic_energy_j: 0.0 + sim.particles.translational_kinetic_energy() + sim.particles.rotational_kinetic_energy(),
+        kinetic_energy_j: 0.0
+            + sim.particles.translational_kinetic_energy()
+            + sim.particles.rotational_kinetic_energy(),
         stages_s: StageSeconds {
             neighbours: t.neighbours,
             pair_forces: t.pair_forces,

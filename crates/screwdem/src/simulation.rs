@@ -421,14 +421,15 @@ impl Simulation {
             .into_par_iter()
             .with_min_len(1024)
             .map(|s| {
-                let finite = p.position[s].is_finite() && p.velocity[s].is_finite() && p.angular_velocity[s].is_finite();
+                let finite =
+                    p.position[s].is_finite() && p.velocity[s].is_finite() && p.angular_velocity[s].is_finite();
                 if finite { (p.position[s] - reference[s]).length_squared() } else { f64::INFINITY }
             })
             .reduce(|| 0.0, f64::max);
         if max_disp_sq == f64::INFINITY {
-            if let Some(s) = (0..p.len())
-                .find(|&s| !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite()))
-            {
+            if let Some(s) = (0..p.len()).find(|&s| {
+                !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite())
+            }) {
                 return Err(StepError::NonFinite { id: p.id[s], time: self.time });
             }
         }
@@ -449,11 +450,10 @@ impl Simulation {
     /// Rebuilds the neighbour list (see the module docs), applying pending removals.
     fn rebuild(&mut self) {
         self.timers.rebuilds += 1;
-        let (saved_pairs, saved_walls) = self
-            .ws
-            .carried
-            .take()
-            .unwrap_or_else(|| (self.pairs.saved(&self.particles.id), self.wall_contacts.saved(&self.particles.id)));
+        let (saved_pairs, saved_walls) =
+            self.ws.carried.take().unwrap_or_else(|| {
+                (self.pairs.saved(&self.particles.id), self.wall_contacts.saved(&self.particles.id))
+            });
 
         // Particles found inside a wall's solid or outside the space it encloses have escaped.
         let walls = &self.walls;
@@ -530,7 +530,13 @@ impl Simulation {
 
     /// Lists candidate pairs and particle–wall entries for particles at `positions` (binned in
     /// `grid`) with the walls at their current poses, carrying over the saved histories.
-    fn build_lists(&mut self, grid: &CellGrid, positions: &[DVec3], saved_pairs: &[SavedPair], saved_walls: &[SavedWallContact]) {
+    fn build_lists(
+        &mut self,
+        grid: &CellGrid,
+        positions: &[DVec3],
+        saved_pairs: &[SavedPair],
+        saved_walls: &[SavedWallContact],
+    ) {
         let skin = self.settings.skin;
         let domain = self.settings.domain;
         let p = &self.particles;

@@ -204,7 +204,8 @@ fn corrupt_checkpoint_falls_back_to_previous() {
     let run_dir = dir.path().join("run");
     let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(short_hopper(&run_dir, "0.05")).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    let mut files: Vec<_> = std::fs::read_dir(run_dir.join("checkpoints")).unwrap().flatten().map(|e| e.path()).collect();
+    let mut files: Vec<_> =
+        std::fs::read_dir(run_dir.join("checkpoints")).unwrap().flatten().map(|e| e.path()).collect();
     files.sort();
     assert_eq!(files.len(), 2, "the last two checkpoints are kept: {files:?}");
     let newest = files.last().unwrap();

@@ -119,10 +119,8 @@ impl Solids {
         let in_throat = x.y >= rim && x.y <= h.throat_top && x.x >= -w && x.x <= plus_x(x.y) && x.z <= half_l;
         // The hopper's ±x and +z walls lean outward by the hopper angle (open at the top).
         let spread = (x.y.min(h.hopper_top) - h.throat_top) * h.hopper_angle.tan();
-        let in_hopper = x.y >= h.throat_top
-            && x.x >= -w - spread
-            && x.x <= plus_x(h.throat_top) + spread
-            && x.z <= half_l + spread;
+        let in_hopper =
+            x.y >= h.throat_top && x.x >= -w - spread && x.x <= plus_x(h.throat_top) + spread && x.z <= half_l + spread;
         in_barrel || in_throat || in_hopper
     }
 
@@ -302,7 +300,7 @@ fn run_checked(
             }
             watch.positions_checked += p.len() as u64;
         }
-        if watch.steps.is_multiple_of(10 * every) || watch.steps == 1 {
+        if watch.steps.is_multiple_of(10 * every) {
             let poses = sim.wall_poses();
             for s in 0..p.len() {
                 for (w, pose) in sim.walls.iter().zip(&poses) {
@@ -328,37 +326,172 @@ fn run_checked(
     watch
 }
 
-#[test]
-fn probe_section() {
-    let sc = scenario("screw-section", &["extruder.periodic.fill=0.55"]);
+/// The periodic section's overrides for a short run at `rpm`: one lead (the channel is periodic
+/// with one pitch anyway; a third of the preset's pellets, so about a revolution stays cheap),
+/// the time step `dt` (s).
+fn section_sets(rpm: f64, dt: f64) -> Vec<String> {
+    vec!["extruder.periodic.leads=1".into(), format!("operation.screw_rpm={rpm}"), format!("time.dt={dt:e}")]
+}
+
+/// What a short run of the periodic section measured.
+#[derive(Debug)]
+struct SectionRun {
+    pellets: usize,
+    watch: Watch,
+    /// Mean axial velocity of the pellets over the second half of the run, over N·L_s.
+    axial_velocity: f64,
+}
+
+/// Runs the periodic section (one lead, pre-filled) at `rpm` for `revolutions` turns with time
+/// step `dt`, testing every pellet centre against the flight, root and barrel after every step.
+fn run_section(rpm: f64, dt: f64, revolutions: f64) -> SectionRun {
+    let sets = section_sets(rpm, dt);
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let sc = scenario("screw-section", &sets);
+    let info = extruder(&sc).clone();
     let solids = Solids::of(&sc);
     let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
-    let n = sim.particles.len();
-    let all: Vec<usize> = (0..n).collect();
-    let pos = sim.particles.position.clone();
-    assert_inserted_apart(&sim, &solids, &pos, 0.0, &all);
-    let w = run_checked(&mut sim, &solids, 1, 1, |_| {});
-    eprintln!("section: {n} pellets, {w:?}");
-    let w = run_checked(&mut sim, &solids, 9, 1, |_| {});
-    eprintln!("section: {n} pellets, {w:?}");
-    let w = run_checked(&mut sim, &solids, 500, 1, |_| {});
-    eprintln!("section: {n} pellets, {w:?}");
+    let pellets = sim.particles.len();
+    let steps = (revolutions * 60.0 / rpm / dt).round() as u64;
+    let solid_nut = rpm / 60.0 * info.lead;
+    let (mut sum, mut samples) = (0.0, 0u64);
+    let watch = run_checked(&mut sim, &solids, steps, 1, |sim| {
+        if sim.steps > steps / 2 {
+            let v = &sim.particles.velocity;
+            sum += v.iter().map(|v| v.z).sum::<f64>() / v.len() as f64;
+            samples += 1;
+        }
+    });
+    let run = SectionRun { pellets, watch, axial_velocity: sum / samples as f64 / solid_nut };
+    eprintln!(
+        "screw-section at {rpm} rpm, dt {dt:e} s, {revolutions} rev: {} pellets, {} steps, lost {}, \
+         {} centres tested, largest wall overlap {:.3} R_p ({}), mean axial velocity {:.3} N·L_s, {:.1} s",
+        run.pellets,
+        run.watch.steps,
+        sim.counts.lost,
+        run.watch.positions_checked,
+        run.watch.max_wall_overlap / PELLET_RADIUS,
+        run.watch.worst_overlap,
+        run.axial_velocity,
+        run.watch.seconds
+    );
+    run
+}
+
+/// The flight tip must move under 5 % of a pellet radius per step: at 1120 rpm the tip speed is
+/// V_tip = 2π·N·R_b = 2.98 m/s, so the check demands dt ≤ 0.05·R_p/V_tip = 2.52e-5 s and refuses
+/// the preset's 4.72e-5 s, naming `time.dt`, the tip's motion per step and the speed. The bound is
+/// exact: 1 % above it is refused, 1 % below accepted.
+#[test]
+fn section_refuses_the_default_time_step_at_1120_rpm() {
+    let rpm = 1120.0;
+    let tip_speed = 2.0 * PI * rpm / 60.0 * 0.0254;
+    let limit = 0.05 * PELLET_RADIUS / tip_speed;
+    let err = try_scenario("screw-section", &["operation.screw_rpm=1120"]).expect_err("4.72e-5 s is too long");
+    let text = err.to_string();
+    assert_eq!(err.key, "time.dt", "{text}");
+    assert!(text.contains("flight tip") && text.contains("1120 rpm"), "{text}");
+    assert!(text.contains(&format!("{limit:.3e}")), "the message suggests dt ≤ {limit:.3e} s: {text}");
+    let above = format!("time.dt={:e}", 1.01 * limit);
+    assert!(try_scenario("screw-section", &["operation.screw_rpm=1120", &above]).is_err(), "{above} is refused");
+    let below = format!("time.dt={:e}", 0.99 * limit);
+    try_scenario("screw-section", &["operation.screw_rpm=1120", &below]).unwrap_or_else(|e| panic!("{below}: {e}"));
+    // Below 200 rpm the paper's step is fine.
+    try_scenario("screw-section", &["operation.screw_rpm=200"]).unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// The pre-filled periodic section, as the preset builds it (three leads): no pellet overlaps
+/// another (minimum image across the periodic faces) or a wall, and none lies in the flight,
+/// the root or the barrel wall.
+#[test]
+fn section_prefill_does_not_overlap() {
+    let sc = scenario("screw-section", &[]);
+    let solids = Solids::of(&sc);
+    let sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
+    let all: Vec<usize> = (0..sim.particles.len()).collect();
+    assert_inserted_apart(&sim, &solids, &sim.particles.position, 0.0, &all);
+}
+
+/// 50 rpm, a quarter revolution (0.3 s): no centre in the flight, root or barrel, nothing lost,
+/// mass balance at every step.
+#[test]
+fn section_at_50_rpm_keeps_pellets_in_the_channel() {
+    let run = run_section(50.0, 4.72e-5, 0.25);
+    assert!(run.axial_velocity > 0.0, "pellets are conveyed toward +z: {run:?}");
+}
+
+/// 100 rpm, half a revolution (0.3 s): no centre in a solid, nothing lost, and once the fill has
+/// settled (second half of the run) the pellets move toward the exit at a plausible fraction of
+/// the solid-nut speed N·L_s = 0.0847 m/s: more than 10 % (they are conveyed, not merely turned
+/// with the screw), less than 100 % (nothing pushes a plug faster than the flight advances).
+#[test]
+fn section_at_100_rpm_conveys_toward_the_exit() {
+    let run = run_section(100.0, 4.72e-5, 0.5);
+    assert!(run.axial_velocity > 0.1 && run.axial_velocity < 1.0, "mean axial velocity / N·L_s: {run:?}");
+}
+
+/// 200 rpm, one revolution (0.3 s): no centre in a solid, nothing lost.
+#[test]
+fn section_at_200_rpm_keeps_pellets_in_the_channel() {
+    let run = run_section(200.0, 4.72e-5, 1.0);
+    assert!(run.axial_velocity > 0.0, "pellets are conveyed toward +z: {run:?}");
+}
+
+/// 1120 rpm (the paper's top speed), one revolution (0.054 s) at dt = 2.5e-5 s, just inside
+/// the flight-speed limit: no centre in a solid, nothing lost.
+#[test]
+fn section_at_1120_rpm_keeps_pellets_in_the_channel() {
+    run_section(1120.0, 2.5e-5, 1.0);
 }
 
 #[test]
 fn probe_machine() {
-    let sc = scenario("moysey2005-open", &["extruder.conveying_length=0.0254"]);
+    let sets: Vec<String> =
+        std::env::var("PROBE_SETS").unwrap_or_default().split_whitespace().map(String::from).collect();
+    let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+    let sc = scenario("moysey2005-open", &sets);
+    let info = extruder(&sc).clone();
+    eprintln!("{info:?}");
     let solids = Solids::of(&sc);
+    let h = solids.housing.unwrap();
     let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
-    for _ in 0..10 {
+    let tenths: usize = std::env::var("PROBE_TENTHS").ok().and_then(|s| s.parse().ok()).unwrap_or(10);
+    for _ in 0..tenths {
         let w = run_checked(&mut sim, &solids, 2119, 5, |_| {});
-        let inz = sim.particles.position.iter().filter(|x| x.z > 0.0508).count();
+        let p = &sim.particles;
+        let (mut hop, mut thr, mut under, mut conv) = (0, 0, 0, 0);
+        let (mut vz, mut vt, mut vz_under) = (0.0, 0.0, 0.0);
+        for s in 0..p.len() {
+            let x = p.position[s];
+            let v = p.velocity[s];
+            let rho = x.x.hypot(x.y);
+            if x.y > h.throat_top {
+                hop += 1;
+            } else if rho > h.barrel_radius {
+                thr += 1;
+            } else if x.z < info.opening_end {
+                under += 1;
+                vz_under += v.z;
+            } else {
+                conv += 1;
+                vz += v.z;
+                // lab tangential velocity along the screw's rotation sense (clockwise from +z: -e_theta)
+                vt += -(x.x * v.y - x.y * v.x) / rho;
+            }
+        }
+        let nls = info.screw_rpm / 60.0 * info.lead;
+        let vol = 4.0 / 3.0 * PI * PELLET_RADIUS.powi(3);
         eprintln!(
-            "machine t={:.3}: {} pellets, downstream {inz}, removed {:?} {:?} kg, {:.1} s, overlap {:.3e}",
+            "t={:.3}: {} pellets: hopper {hop} throat {thr} under {under} (phi {:.3}, vz/NLs {:.3}) conveying {conv} (phi {:.3}, vz/NLs {:.3}, vt/Vb {:.3}); removed {:?} {:.5} kg, {:.1} s, overlap {:.3e}",
             sim.time,
-            sim.particles.len(),
+            p.len(),
+            under as f64 * vol / (info.channel_area * (info.opening_end - h.back)),
+            vz_under / under.max(1) as f64 / nls,
+            conv as f64 * vol / (info.channel_area * (info.barrel_end - info.opening_end)),
+            vz / conv.max(1) as f64 / nls,
+            vt / conv.max(1) as f64 / info.barrel_speed,
             sim.counts.removed,
-            sim.counts.removed_mass,
+            sim.counts.removed_mass[0],
             w.seconds,
             w.max_wall_overlap
         );

@@ -70,9 +70,5 @@ impl CsvTable {
 
 /// Shortest exact text of `v`; whole numbers below 2⁵³ without a fraction.
 pub fn format_number(v: f64) -> String {
-    if v.fract() == 0.0 && v.abs() < 9.007_199_254_740_992e15 {
-        format!("{}", v as i64)
-    } else {
-        format!("{v:?}")
-    }
+    if v.fract() == 0.0 && v.abs() < 9.007_199_254_740_992e15 { format!("{}", v as i64) } else { format!("{v:?}") }
 }

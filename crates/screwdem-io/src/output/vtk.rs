@@ -95,12 +95,15 @@ pub fn mesh_polydata(triangles: &[[DVec3; 3]], wall: &[i64]) -> Vec<u8> {
         blobs.push(bytes);
         at
     };
-    let points: Vec<u8> = triangles.iter().flatten().flat_map(|p| [p.x, p.y, p.z]).flat_map(|x| x.to_le_bytes()).collect();
+    let points: Vec<u8> =
+        triangles.iter().flatten().flat_map(|p| [p.x, p.y, p.z]).flat_map(|x| x.to_le_bytes()).collect();
     let p_at = add(points, &mut blobs);
     let w_at = add(wall.iter().flat_map(|x| x.to_le_bytes()).collect(), &mut blobs);
     let c_at = add((0..n_points as i64).flat_map(|k| k.to_le_bytes()).collect(), &mut blobs);
     let o_at = add((1..=n_cells as i64).flat_map(|k| (3 * k).to_le_bytes()).collect(), &mut blobs);
-    let mut xml = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n");
+    let mut xml = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n",
+    );
     xml.push_str(&format!("<Piece NumberOfPoints=\"{n_points}\" NumberOfVerts=\"0\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"{n_cells}\">\n"));
     xml.push_str(&format!("<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{p_at}\"/></Points>\n"));
     xml.push_str(&format!("<CellData Scalars=\"wall\"><DataArray type=\"Int64\" Name=\"wall\" format=\"appended\" offset=\"{w_at}\"/></CellData>\n"));

@@ -408,7 +408,8 @@ impl Scenario {
                     let wall_poses: Vec<(&Wall, screwdem::walls::WallPose)> =
                         sim.walls.iter().zip(poses.iter().copied()).collect();
                     let obstacles = Obstacles::new(2.0 * r_max, &self.settings.domain, &wall_poses);
-                    let basis = [DVec3::ZERO, DVec3::new(0.5, 0.5, 0.0), DVec3::new(0.5, 0.0, 0.5), DVec3::new(0.0, 0.5, 0.5)];
+                    let basis =
+                        [DVec3::ZERO, DVec3::new(0.5, 0.5, 0.0), DVec3::new(0.5, 0.0, 0.5), DVec3::new(0.0, 0.5, 0.5)];
                     let mut sites: Vec<DVec3> = cubic_lattice(lo, hi, pitch, 0.0, None)
                         .into_iter()
                         .flat_map(|corner| basis.map(|b| corner + pitch * b))

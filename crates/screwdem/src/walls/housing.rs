@@ -422,3 +422,106 @@ impl WallGeometry for Housing {
         !self.contains(p)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper_housing() -> Housing {
+        let d = 0.0508;
+        Housing::new(HousingDimensions {
+            barrel_radius: 0.5 * d,
+            back: -d,
+            end: 6.0 * d,
+            opening_length: 2.0 * d,
+            opening_width: 0.98 * d,
+            throat_top: d,
+            hopper_top: 1.5 * d,
+            hopper_angle: 30f64.to_radians(),
+            undercut_angle: 30f64.to_radians(),
+        })
+        .unwrap()
+    }
+
+    /// The cross-section of the pellet space at z = 0 (mid-opening) as a fine polyline: the bore
+    /// from the −x rim down around to the +x rim, then up the (undercut) +x throat wall, and
+    /// the vertical −x wall.
+    fn cross_section(h: &Housing) -> Vec<Vec<DVec2>> {
+        let r = h.dimensions().barrel_radius;
+        let (w, yw) = h.rim();
+        let theta_w = yw.atan2(w);
+        let n = 20_000;
+        let bore: Vec<DVec2> = (0..=n)
+            .map(|k| {
+                let t = std::f64::consts::PI - theta_w
+                    + (2.0 * std::f64::consts::PI - (std::f64::consts::PI - 2.0 * theta_w)) * k as f64 / n as f64;
+                DVec2::new(r * t.cos(), r * t.sin())
+            })
+            .collect();
+        let top = h.dimensions().throat_top;
+        let plus = vec![DVec2::new(w, yw), DVec2::new(h.plus_x_wall(top), top)];
+        let minus = vec![DVec2::new(-w, yw), DVec2::new(-w, top)];
+        vec![bore, plus, minus]
+    }
+
+    fn distance_to_polylines(p: DVec2, lines: &[Vec<DVec2>]) -> f64 {
+        let mut best = f64::INFINITY;
+        for line in lines {
+            for s in line.windows(2) {
+                let (a, b) = (s[0], s[1]);
+                let t = ((p - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+                best = best.min((p - (a + t * (b - a))).length());
+            }
+        }
+        best
+    }
+
+    /// Around both rims of the feed opening (where the bore meets the throat walls at a convex
+    /// edge), a sphere gets exactly one contact, at the true distance to the boundary: it
+    /// neither snags on a second, spurious contact nor is pushed twice. Checked against a
+    /// brute-force distance to a fine polyline of the cross-section.
+    #[test]
+    fn rim_contact_is_single_and_exact() {
+        let h = paper_housing();
+        let (w, yw) = h.rim();
+        let reach = 1.5e-3;
+        let boundary = cross_section(&h);
+        let mut checked = 0;
+        for side in [1.0, -1.0] {
+            for i in 0..60 {
+                for j in 0..60 {
+                    let p = DVec2::new(side * (w - 3e-3 + 4e-3 * i as f64 / 59.0), yw - 3e-3 + 6e-3 * j as f64 / 59.0);
+                    let p3 = DVec3::new(p.x, p.y, 0.0);
+                    if !h.contains(p3) {
+                        continue;
+                    }
+                    let truth = distance_to_polylines(p, &boundary);
+                    if truth >= reach - 1e-6 {
+                        continue;
+                    }
+                    let mut buf = ContactBuf::default();
+                    h.contacts(p3, reach, &mut buf);
+                    assert_eq!(buf.len(), 1, "at {p:?}: {:?}", buf.iter().collect::<Vec<_>>());
+                    let c = buf.iter().next().unwrap();
+                    assert!((c.distance - truth).abs() < 2e-7, "at {p:?}: {} vs {truth}", c.distance);
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 500, "only {checked} points near the rims");
+    }
+
+    /// Points in the barrel, the throat and the hopper are inside; points behind the back wall,
+    /// outside the barrel below the opening and beside the throat are not.
+    #[test]
+    fn containment() {
+        let h = paper_housing();
+        let d = 0.0508;
+        for p in [[0.0, 0.0, 0.1], [0.0, 0.03, 0.0], [0.02, 0.06, 0.04]] {
+            assert!(h.contains(DVec3::from_array(p)), "{p:?} should be inside");
+        }
+        for p in [[0.0, 0.0, -d - 1e-4], [0.0, -0.026, 0.0], [0.0, 0.03, 0.06], [-0.026, 0.03, 0.0]] {
+            assert!(!h.contains(DVec3::from_array(p)), "{p:?} should be outside");
+        }
+    }
+}
