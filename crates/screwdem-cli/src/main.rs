@@ -59,10 +59,12 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
     },
-    /// Write the scenario's walls triangulated: STL (for other DEM codes) and/or VTK PolyData
-    /// (for ParaView, with a `wall` cell field), with rotating walls at their angle at `--time`.
+    /// Write the scenario's walls triangulated: STL (for other DEM codes), VTK PolyData (for
+    /// ParaView, with a `wall` cell field) and/or a labelled PNG picture, with rotating walls at
+    /// their angle at `--time`.
     ///
     /// Example: screwdem geometry --preset moysey2005-open --stl screw.stl --vtp machine.vtp
+    /// --png machine.png --view side
     Geometry {
         /// Scenario file (TOML).
         scenario: Option<PathBuf>,

@@ -10,8 +10,8 @@
 //! where the depth or the object changes abruptly, hatched caps where the cut plane passes
 //! through a solid, and thick section lines where it cuts a thin wall. Labels with leader lines,
 //! a title, notes, an x–y–z axis legend and a scale bar are then drawn on the image with
-//! `plotters`, in DejaVu Sans (embedded, see `assets/fonts/README`), and the PNG is written
-//! through `plotters`' bitmap encoder.
+//! `plotters` (its bitmap backend on the image buffer), in DejaVu Sans (embedded, see
+//! `assets/fonts/README`), and the PNG is encoded with the `png` crate ([`png_bytes`]).
 //!
 //! Screen conventions: with view direction f (from the eye into the scene) and up vector u₀, the
 //! screen's right is r = f × u₀ (normalised) and its up u = r × f; pixel (0, 0) is the top-left
@@ -840,27 +840,28 @@ fn arrow_head<DB: DrawingBackend>(
     area.draw(&Polygon::new(pts.map(|p| (p.x.round() as i32, p.y.round() as i32)).to_vec(), colour.filled()))
 }
 
-/// Writes an image as PNG through `plotters`' bitmap encoder (to a temporary file beside
-/// `path`, then renamed, so a reader never sees half a file).
+/// The image as PNG bytes (8-bit RGB). Encoded with the `png` crate at its best deflate
+/// level: `plotters`' own bitmap encoder (through `image`) always compresses fast, which makes
+/// hatched and shaded pictures 5–15 times larger.
+pub fn png_bytes(image: &Image) -> Result<Vec<u8>, RenderError> {
+    let err = |e: png::EncodingError| RenderError::Draw(format!("PNG encoding: {e}"));
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, image.width, image.height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Best);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = encoder.write_header().map_err(err)?;
+    writer.write_image_data(&image.rgb).map_err(err)?;
+    writer.finish().map_err(err)?;
+    Ok(out)
+}
+
+/// Writes an image as PNG, atomically (a temporary file beside `path`, then renamed).
 pub fn write_png(image: &Image, path: &Path) -> Result<(), RenderError> {
-    let io_err = |source| RenderError::Io { path: path.display().to_string(), source };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let stem = path.file_name().map_or("picture".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{stem}.{}.tmp.png", std::process::id()));
-    {
-        let mut backend = BitMapBackend::new(&tmp, (image.width, image.height));
-        backend
-            .blit_bitmap((0, 0), (image.width, image.height), &image.rgb)
-            .map_err(|e| RenderError::Draw(e.to_string()))?;
-        backend.present().map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            RenderError::Draw(e.to_string())
-        })?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io_err(e)
-    })
+    let bytes = png_bytes(image)?;
+    crate::output::write_atomic(path, &bytes)
+        .map_err(|source| RenderError::Io { path: path.display().to_string(), source })
 }
 
 /// Renders the scene and writes it as PNG.
@@ -1296,6 +1297,26 @@ fn extruder_picture(
                 }
                 None => {}
             }
+            // The flood feeder's insertion slab (from the side: in the iso view it hides the throat).
+            for f in scenario.feeders.iter().filter(|_| side) {
+                if let screwdem::region::Region::Box { min, max } = f.region {
+                    let (r_lo, r_hi) = f.sizes.bounds();
+                    let mean_r = 0.5 * (r_lo + r_hi);
+                    scene.lines.extend(box_edges(min, max, [30, 140, 60]));
+                    scene.labels.push(
+                        Label::new(
+                            DVec3::new(min.x, max.y, 0.5 * (min.z + max.z)),
+                            format!(
+                                "flood-feed slab, {} deep: kept at {} pellets\n(solid fraction {:.2})",
+                                mm(max.y - min.y),
+                                f.target,
+                                f.target as f64 * 4.0 / 3.0 * PI * mean_r.powi(3) / (max - min).element_product()
+                            ),
+                        )
+                        .toward(-1.0, 0.4, 60.0),
+                    );
+                }
+            }
             if view == PictureView::Iso {
                 let z = parts.barrel_end + 0.3 * d;
                 rotation_arrow(scene, z, 0.9 * rb);
@@ -1480,6 +1501,26 @@ fn extruder_picture(
     }
 }
 
+/// The twelve edges of a box, as annotation lines.
+fn box_edges(lo: DVec3, hi: DVec3, colour: Rgb) -> Vec<Polyline> {
+    let corner = |k: usize| {
+        DVec3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        )
+    };
+    let mut lines = Vec::new();
+    for a in 0..8 {
+        for bit in [1, 2, 4] {
+            if a & bit == 0 {
+                lines.push(Polyline::annotation(vec![corner(a), corner(a | bit)], colour, 2.0, false));
+            }
+        }
+    }
+    lines
+}
+
 /// A clockwise (seen from +z) arc with an arrow head around the axis at axial position `z`.
 fn rotation_arrow(scene: &mut Scene, z: f64, radius: f64) {
     let points = (0..=24)
@@ -1576,16 +1617,20 @@ mod tests {
         let scenario = Scenario::parse("moysey2005-open.toml", &text).expect("valid preset");
         let resolution = screwdem::walls::mesh::Resolution::new(6f64.to_radians(), 8e-3);
         let meshes = crate::geometry::wall_meshes(&scenario, 0.0, &resolution, 0.2);
-        let (scene, view) = geometry_picture(&scenario, &meshes, PictureView::Front, 0.0, (500, 400));
+        let (mut scene, view) = geometry_picture(&scenario, &meshes, PictureView::Front, 0.0, (800, 640));
         assert!(view.cutaway.is_some() && scene.labels.len() > 5);
+        scene.labels.clear();
         let image = render(&scene, &view).expect("renders");
-        // The hatched cap of the screw (a light tint of its blue) fills part of the picture.
-        let cap = SCREW_COLOUR.map(|v| (0.45 * v as f32 + 0.55 * 250.0).round() as i32);
+        // The hatched cap of the screw (a light tint of its blue, hatched darker) covers the
+        // root's disc, R_s = 15.24 mm, about 90 px across here.
         let near_cap = (0..image.height)
             .flat_map(|y| (0..image.width).map(move |x| (x, y)))
-            .filter(|&(x, y)| image.pixel(x, y).iter().zip(cap).all(|(&c, t)| (c as i32 - t).abs() <= 3))
+            .filter(|&(x, y)| {
+                let [r, _, b] = image.pixel(x, y).map(i32::from);
+                r > 110 && b > r + 25
+            })
             .count();
-        assert!(near_cap > 2000, "only {near_cap} pixels of the screw's cap");
+        assert!(near_cap > 3000, "only {near_cap} pixels of the screw's cap");
     }
 
     #[test]

@@ -426,12 +426,12 @@ impl Simulation {
                 if finite { (p.position[s] - reference[s]).length_squared() } else { f64::INFINITY }
             })
             .reduce(|| 0.0, f64::max);
-        if max_disp_sq == f64::INFINITY {
-            if let Some(s) = (0..p.len()).find(|&s| {
+        if max_disp_sq == f64::INFINITY
+            && let Some(s) = (0..p.len()).find(|&s| {
                 !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite())
-            }) {
-                return Err(StepError::NonFinite { id: p.id[s], time: self.time });
-            }
+            })
+        {
+            return Err(StepError::NonFinite { id: p.id[s], time: self.time });
         }
         if !flagged.is_empty() {
             self.ws.pending_removal = flagged;
@@ -550,13 +550,15 @@ impl Simulation {
             .into_par_iter()
             .map(|chunk| {
                 let mut local = Vec::new();
-                for s in chunk * CHUNK..((chunk + 1) * CHUNK).min(p.len()) {
+                let range = chunk * CHUNK..((chunk + 1) * CHUNK).min(p.len());
+                for (s, (x, radius)) in positions[range.clone()].iter().zip(&p.radius[range.clone()]).enumerate() {
+                    let s = range.start + s;
                     for (w, (wall, pose)) in walls.iter().zip(poses).enumerate() {
                         if !pose.active {
                             continue;
                         }
                         let mut near = false;
-                        wall.contacts_at(pose, positions[s], p.radius[s], skin, |_| near = true);
+                        wall.contacts_at(pose, *x, *radius, skin, |_| near = true);
                         if near {
                             local.push((s as u32, w as u16));
                         }

@@ -13,7 +13,7 @@
 //! and hopper (see `walls::housing`), re-derived here from the housing's dimensions.
 
 use screwdem::simulation::Escape;
-use screwdem::walls::{HousingDimensions, ScrewDimensions};
+use screwdem::walls::{ContactBuf, HousingDimensions, ScrewDimensions, WallGeometry};
 use screwdem::{DVec3, Simulation};
 use screwdem_io::scenario::{ExtruderInfo, Scenario, ScenarioError, WallShape, apply_overrides};
 use std::f64::consts::PI;
@@ -22,6 +22,8 @@ use std::time::Instant;
 
 /// Pellet radius of the presets (m).
 const PELLET_RADIUS: f64 = 1.5e-3;
+/// Mass of one pellet (HDPE, 945 kg/m³), kg.
+const PELLET_MASS: f64 = 4.0 / 3.0 * PI * PELLET_RADIUS * PELLET_RADIUS * PELLET_RADIUS * 945.0;
 /// Loose bulk solid fraction of the pellets (520/945 kg/m³, SPEC §3).
 const BULK_FRACTION: f64 = 0.55;
 /// Overlap below which an inserted pellet counts as touching, not overlapping (m): the
@@ -202,9 +204,11 @@ fn assert_inserted_apart(sim: &Simulation, solids: &Solids, positions: &[DVec3],
             let gap = domain.minimum_image(positions[s] - positions[k]).length() - p.radius[s] - p.radius[k];
             assert!(
                 gap > -TOUCH_TOLERANCE,
-                "pellet {} inserted at t = {t} s overlaps pellet {} by {:.3e} m",
+                "pellet {} inserted at t = {t} s at {:.5?} overlaps pellet {} at {:.5?} by {:.3e} m",
                 p.id[s],
+                domain.wrap(positions[s]),
                 p.id[k],
+                domain.wrap(positions[k]),
                 -gap
             );
         }
@@ -277,6 +281,11 @@ fn run_checked(
             c.lost
         );
         assert_eq!(c.lost, 0, "{} pellets lost by t = {t} s:{}", c.lost, escapes(sim, solids));
+        let removed_mass: f64 = c.removed_mass.iter().sum();
+        assert!(
+            (removed_mass - removed as f64 * PELLET_MASS).abs() <= 1e-9 * removed_mass,
+            "removed mass {removed_mass} kg ≠ {removed} pellets of {PELLET_MASS} kg"
+        );
         if c.inserted > inserted {
             // Positions and wall poses when the feeder placed the pellets, at the start of the
             // step: leapfrog moved every centre by v(t + Δt/2)·Δt since.
@@ -323,6 +332,14 @@ fn run_checked(
         observe(sim);
     }
     watch.seconds = start.elapsed().as_secs_f64();
+    // A centre a whole radius into any surface has crossed it, even where the solid beyond is
+    // thin (an edge): that is a failure too.
+    assert!(
+        watch.max_wall_overlap < PELLET_RADIUS,
+        "a pellet sank a whole radius into a wall: {:.3e} m, {}",
+        watch.max_wall_overlap,
+        watch.worst_overlap
+    );
     watch
 }
 
@@ -380,8 +397,9 @@ fn run_section(rpm: f64, dt: f64, revolutions: f64) -> SectionRun {
 
 /// The flight tip must move under 5 % of a pellet radius per step: at 1120 rpm the tip speed is
 /// V_tip = 2π·N·R_b = 2.98 m/s, so the check demands dt ≤ 0.05·R_p/V_tip = 2.52e-5 s and refuses
-/// the preset's 4.72e-5 s, naming `time.dt`, the tip's motion per step and the speed. The bound is
-/// exact: 1 % above it is refused, 1 % below accepted.
+/// the preset's 4.72e-5 s with a message naming `time.dt`, the flight tip's motion per step at
+/// that screw speed and the largest valid step. The bound is exact: 1 % above it is refused, 1 %
+/// below accepted.
 #[test]
 fn section_refuses_the_default_time_step_at_1120_rpm() {
     let rpm = 1120.0;
@@ -389,6 +407,7 @@ fn section_refuses_the_default_time_step_at_1120_rpm() {
     let limit = 0.05 * PELLET_RADIUS / tip_speed;
     let err = try_scenario("screw-section", &["operation.screw_rpm=1120"]).expect_err("4.72e-5 s is too long");
     let text = err.to_string();
+    eprintln!("{text}");
     assert_eq!(err.key, "time.dt", "{text}");
     assert!(text.contains("flight tip") && text.contains("1120 rpm"), "{text}");
     assert!(text.contains(&format!("{limit:.3e}")), "the message suggests dt ≤ {limit:.3e} s: {text}");
@@ -396,8 +415,43 @@ fn section_refuses_the_default_time_step_at_1120_rpm() {
     assert!(try_scenario("screw-section", &["operation.screw_rpm=1120", &above]).is_err(), "{above} is refused");
     let below = format!("time.dt={:e}", 0.99 * limit);
     try_scenario("screw-section", &["operation.screw_rpm=1120", &below]).unwrap_or_else(|e| panic!("{below}: {e}"));
-    // Below 200 rpm the paper's step is fine.
+    // At 200 rpm the paper's step is still fine.
     try_scenario("screw-section", &["operation.screw_rpm=200"]).unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// Insertion and the section's pre-fill ask the walls whether a sphere touches them
+/// (`Wall::contacts_at` with zero margin), so the screw must report a centre anywhere inside its
+/// flight or root as touching, with a negative distance, however deep: 20,000 seeded points
+/// inside the flight (up to its mid-plane, 2.67 mm from either flank) and inside the root under
+/// it. (The flank cull once dropped points more than about 1.6 mm inside the flight, so the
+/// section's lattice fill put 343 pellets in the solid, all lost at the first step.)
+#[test]
+fn screw_reports_every_centre_inside_its_solid() {
+    let sc = scenario("screw-section", &[]);
+    let solids = Solids::of(&sc);
+    let screw = sc
+        .walls
+        .iter()
+        .find_map(|w| if let WallShape::Screw(s) = &w.shape { Some(*s) } else { None })
+        .expect("a screw");
+    let d = solids.screw;
+    let mut rng = crate::common::SplitMix64(11);
+    for k in 0..20_000 {
+        let theta = rng.range(0.0, 2.0 * PI);
+        let rho = if k % 2 == 0 { rng.range(d.root_radius, d.flight_radius) } else { rng.range(0.0, d.root_radius) };
+        let u = rng.range(-0.5, 0.5) * d.axial_flight_width * 0.999;
+        let z = solids.c * theta + d.phase_offset + d.lead + u;
+        let x = DVec3::new(rho * theta.cos(), rho * theta.sin(), z);
+        assert!(solids.violation(x, 0.0).is_some(), "the test point {x:?} lies in the screw");
+        let mut buf = ContactBuf::default();
+        screw.contacts(x, PELLET_RADIUS, &mut buf);
+        assert!(
+            buf.iter().any(|c| c.distance < 0.0),
+            "no penetrating contact for a centre inside the screw: {}; got {:?}",
+            solids.describe(x, 0.0),
+            buf.iter().collect::<Vec<_>>()
+        );
+    }
 }
 
 /// The pre-filled periodic section, as the preset builds it (three leads): no pellet overlaps
@@ -412,88 +466,170 @@ fn section_prefill_does_not_overlap() {
     assert_inserted_apart(&sim, &solids, &sim.particles.position, 0.0, &all);
 }
 
-/// 50 rpm, a quarter revolution (0.3 s): no centre in the flight, root or barrel, nothing lost,
-/// mass balance at every step.
+/// Asserts that the section's pellets were conveyed toward the exit at a plausible fraction of
+/// the solid-nut speed N·L_s: above half of it (the partly filled channel's pellets lie on the
+/// barrel and are pushed by the advancing flank, nearly without turning with the screw; a
+/// conveying bug that lets them turn with it or slip along the flight shows as a lower speed)
+/// and below it (no wall advances faster than the flight, so a dense pile cannot outrun it).
+fn assert_conveyed(run: &SectionRun) {
+    assert!(run.axial_velocity > 0.5 && run.axial_velocity < 1.0, "mean axial velocity / N·L_s: {run:?}");
+}
+
+/// 50 rpm, half a revolution (0.6 s): no centre in the flight, root or barrel after any step,
+/// nothing lost, mass balance at every step, and the pellets are conveyed toward +z.
 #[test]
 fn section_at_50_rpm_keeps_pellets_in_the_channel() {
-    let run = run_section(50.0, 4.72e-5, 0.25);
-    assert!(run.axial_velocity > 0.0, "pellets are conveyed toward +z: {run:?}");
+    assert_conveyed(&run_section(50.0, 4.72e-5, 0.5));
 }
 
-/// 100 rpm, half a revolution (0.3 s): no centre in a solid, nothing lost, and once the fill has
-/// settled (second half of the run) the pellets move toward the exit at a plausible fraction of
-/// the solid-nut speed N·L_s = 0.0847 m/s: more than 10 % (they are conveyed, not merely turned
-/// with the screw), less than 100 % (nothing pushes a plug faster than the flight advances).
+/// 100 rpm (the paper's speed), one revolution (0.6 s): no centre in a solid, nothing lost, and
+/// over the second half revolution the pellets move toward the exit at 0.5–1.0 N·L_s
+/// (N·L_s = 0.0847 m/s).
 #[test]
 fn section_at_100_rpm_conveys_toward_the_exit() {
-    let run = run_section(100.0, 4.72e-5, 0.5);
-    assert!(run.axial_velocity > 0.1 && run.axial_velocity < 1.0, "mean axial velocity / N·L_s: {run:?}");
+    assert_conveyed(&run_section(100.0, 4.72e-5, 1.0));
 }
 
-/// 200 rpm, one revolution (0.3 s): no centre in a solid, nothing lost.
+/// 200 rpm, one revolution (0.3 s) at the paper's step: no centre in a solid, nothing lost,
+/// conveyed toward +z.
 #[test]
 fn section_at_200_rpm_keeps_pellets_in_the_channel() {
-    let run = run_section(200.0, 4.72e-5, 1.0);
-    assert!(run.axial_velocity > 0.0, "pellets are conveyed toward +z: {run:?}");
+    assert_conveyed(&run_section(200.0, 4.72e-5, 1.0));
 }
 
-/// 1120 rpm (the paper's top speed), one revolution (0.054 s) at dt = 2.5e-5 s, just inside
-/// the flight-speed limit: no centre in a solid, nothing lost.
+/// 1120 rpm (the paper's top speed, flight tip at 2.98 m/s), two revolutions (0.107 s) at
+/// dt = 2.5e-5 s, just inside the flight-speed limit: no centre in a solid, nothing lost,
+/// conveyed toward +z.
 #[test]
 fn section_at_1120_rpm_keeps_pellets_in_the_channel() {
-    run_section(1120.0, 2.5e-5, 1.0);
+    assert_conveyed(&run_section(1120.0, 2.5e-5, 2.0));
 }
 
-#[test]
-fn probe_machine() {
-    let sets: Vec<String> =
-        std::env::var("PROBE_SETS").unwrap_or_default().split_whitespace().map(String::from).collect();
-    let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
-    let sc = scenario("moysey2005-open", &sets);
+/// Pellets in the screw channel downstream of the feed opening (z > L_feed/2, inside the barrel).
+fn in_screw_channel(sim: &Simulation, info: &ExtruderInfo) -> usize {
+    let rb = 0.5 * info.barrel_diameter;
+    sim.particles.position.iter().filter(|x| x.z > info.opening_end && x.x.hypot(x.y) < rb).count()
+}
+
+/// What a whole-machine run measured.
+#[derive(Debug)]
+struct MachineRun {
+    info: ExtruderInfo,
+    watch: Watch,
+    /// (time, pellets in the system, pellets in the channel downstream of the opening, mass
+    /// removed at the exit) at each sample.
+    samples: Vec<(f64, usize, usize, f64)>,
+    /// Solid fraction of the channel under the feed opening at the end.
+    fill_under_opening: f64,
+}
+
+/// Runs preset `name` with overrides for `duration` s, testing every pellet centre against the
+/// housing, flight, root and torpedo every 5 steps, and sampling `samples` times.
+fn run_machine(name: &str, sets: &[&str], duration: f64, samples: usize) -> MachineRun {
+    let sc = scenario(name, sets);
     let info = extruder(&sc).clone();
-    eprintln!("{info:?}");
     let solids = Solids::of(&sc);
-    let h = solids.housing.unwrap();
+    let h = solids.housing.expect("the whole machine has a feed housing");
     let mut sim = sc.build().unwrap_or_else(|e| panic!("{e}"));
-    let tenths: usize = std::env::var("PROBE_TENTHS").ok().and_then(|s| s.parse().ok()).unwrap_or(10);
-    for _ in 0..tenths {
-        let w = run_checked(&mut sim, &solids, 2119, 5, |_| {});
-        let p = &sim.particles;
-        let (mut hop, mut thr, mut under, mut conv) = (0, 0, 0, 0);
-        let (mut vz, mut vt, mut vz_under) = (0.0, 0.0, 0.0);
-        for s in 0..p.len() {
-            let x = p.position[s];
-            let v = p.velocity[s];
-            let rho = x.x.hypot(x.y);
-            if x.y > h.throat_top {
-                hop += 1;
-            } else if rho > h.barrel_radius {
-                thr += 1;
-            } else if x.z < info.opening_end {
-                under += 1;
-                vz_under += v.z;
-            } else {
-                conv += 1;
-                vz += v.z;
-                // lab tangential velocity along the screw's rotation sense (clockwise from +z: -e_theta)
-                vt += -(x.x * v.y - x.y * v.x) / rho;
-            }
+    let steps = (duration / sim.settings.dt).round() as u64;
+    let per_sample = steps / samples as u64;
+    let mut run =
+        MachineRun { info: info.clone(), watch: Watch::default(), samples: Vec::new(), fill_under_opening: 0.0 };
+    for _ in 0..samples {
+        let w = run_checked(&mut sim, &solids, per_sample, 5, |_| {});
+        run.watch.steps += w.steps;
+        run.watch.positions_checked += w.positions_checked;
+        run.watch.insertions_checked += w.insertions_checked;
+        run.watch.seconds += w.seconds;
+        if w.max_wall_overlap > run.watch.max_wall_overlap {
+            run.watch.max_wall_overlap = w.max_wall_overlap;
+            run.watch.worst_overlap = w.worst_overlap;
         }
-        let nls = info.screw_rpm / 60.0 * info.lead;
-        let vol = 4.0 / 3.0 * PI * PELLET_RADIUS.powi(3);
-        eprintln!(
-            "t={:.3}: {} pellets: hopper {hop} throat {thr} under {under} (phi {:.3}, vz/NLs {:.3}) conveying {conv} (phi {:.3}, vz/NLs {:.3}, vt/Vb {:.3}); removed {:?} {:.5} kg, {:.1} s, overlap {:.3e}",
-            sim.time,
-            p.len(),
-            under as f64 * vol / (info.channel_area * (info.opening_end - h.back)),
-            vz_under / under.max(1) as f64 / nls,
-            conv as f64 * vol / (info.channel_area * (info.barrel_end - info.opening_end)),
-            vz / conv.max(1) as f64 / nls,
-            vt / conv.max(1) as f64 / info.barrel_speed,
-            sim.counts.removed,
-            sim.counts.removed_mass[0],
-            w.seconds,
-            w.max_wall_overlap
-        );
+        let removed = sim.counts.removed_mass.iter().sum();
+        run.samples.push((sim.time, sim.particles.len(), in_screw_channel(&sim, &info), removed));
     }
+    let under =
+        sim.particles.position.iter().filter(|x| x.z < info.opening_end && x.x.hypot(x.y) < h.barrel_radius).count();
+    let volume = 4.0 / 3.0 * PI * PELLET_RADIUS.powi(3);
+    run.fill_under_opening = under as f64 * volume / (info.channel_area * (info.opening_end - h.back));
+    eprintln!(
+        "{name} {sets:?}, {duration} s: {} steps, inserted {}, lost {}, {} centres tested, {} insertions tested, \
+         largest wall overlap {:.3} R_p ({}), solid fraction under the opening {:.3}, {:.1} s\n  (t, pellets, \
+         in channel, removed kg): {:.4?}",
+        run.watch.steps,
+        sim.counts.inserted,
+        sim.counts.lost,
+        run.watch.positions_checked,
+        run.watch.insertions_checked,
+        run.watch.max_wall_overlap / PELLET_RADIUS,
+        run.watch.worst_overlap,
+        run.fill_under_opening,
+        run.watch.seconds,
+        run.samples
+    );
+    run
+}
+
+/// Asserts that the screw channel downstream of the opening fills: more pellets there at each of
+/// the first `rising` samples than at the one before, and at least `at_least` at the end.
+fn assert_channel_fills(run: &MachineRun, rising: usize, at_least: usize) {
+    let counts: Vec<usize> = run.samples.iter().map(|s| s.2).collect();
+    assert!(counts[..rising].windows(2).all(|w| w[1] > w[0]), "the channel fills: {counts:?}");
+    assert!(counts.last().is_some_and(|&n| n >= at_least), "at least {at_least} pellets in the channel: {counts:?}");
+}
+
+/// The whole machine with the torpedo (moysey2005-restricted, 100 rpm), 0.3 s from empty: the
+/// flood feeder's pellets never overlap anything when inserted, no centre ever lies in the
+/// housing's walls, the flight, the root or the torpedo, nothing is lost, the mass balance holds
+/// at every step, and pellets fall through the throat into the screw, whose channel downstream
+/// of the opening fills.
+#[test]
+fn restricted_machine_fills_from_the_hopper() {
+    let run = run_machine("moysey2005-restricted", &["time.duration=0.3"], 0.3, 3);
+    assert_channel_fills(&run, 3, 200);
+}
+
+/// The same for open discharge (moysey2005-open, 100 rpm), 0.3 s from empty.
+#[test]
+fn open_machine_fills_from_the_hopper() {
+    let run = run_machine("moysey2005-open", &["time.duration=0.3"], 0.3, 3);
+    assert_channel_fills(&run, 3, 200);
+}
+
+/// Open discharge through a short machine, so that pellets reach the exit within a second:
+/// moysey2005-open with a 1 D opening, one lead (1 D) of conveying zone and a 0.25 D throat
+/// without hopper, flood-fed from a 6 mm slab at the throat top. (The preset's 5 D conveying zone
+/// takes several seconds to fill; its 2 D opening and tall hopper hold 15,000 pellets, which cost
+/// several minutes per simulated second here. A conveying zone shorter than one lead is no
+/// test: at half a lead, half the azimuths have no flight between opening and exit and pellets
+/// spill out at up to 1.5·N·L_s, above the solid-nut bound.) Over the last 0.3 s of a 1 s run
+/// the discharge rate from `removed_mass` is positive and below the solid-nut bound
+/// ρ_bulk·N·L_s·A (A the channel cross-section, ρ_bulk the larger of 0.55·945 kg/m³ and the
+/// measured fill under the opening), with all the checks of the runs above.
+#[test]
+fn open_machine_discharges_below_the_solid_nut_bound() {
+    let sets = [
+        "extruder.opening_length=0.0508",
+        "extruder.conveying_length=0.0508",
+        "extruder.hopper_height=0",
+        "extruder.throat_height=0.0127",
+        "feed.depth=0.006",
+    ];
+    let run = run_machine("moysey2005-open", &sets, 1.0, 10);
+    let info = &run.info;
+    let (t0, _, _, m0) = run.samples[6];
+    let (t1, _, _, m1) = *run.samples.last().expect("samples");
+    let rate = (m1 - m0) / (t1 - t0);
+    let density = 945.0 * BULK_FRACTION.max(run.fill_under_opening);
+    let bound = density * info.screw_rpm / 60.0 * info.lead * info.channel_area;
+    eprintln!(
+        "discharge {:.4} kg/s = {:.1} kg/h over {t0:.2}–{t1:.2} s; solid-nut bound {:.4} kg/s = {:.1} kg/h (bulk {density:.0} kg/m³); ratio {:.3}",
+        rate,
+        rate * 3600.0,
+        bound,
+        bound * 3600.0,
+        rate / bound
+    );
+    assert!(rate > 0.0 && rate < bound, "discharge {rate} kg/s, solid-nut bound {bound} kg/s");
+    assert_channel_fills(&run, 6, 500);
 }

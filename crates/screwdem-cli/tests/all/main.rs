@@ -1,6 +1,7 @@
 //! The one integration-test binary (one link on 2 cores): physics against closed forms,
 //! conservation laws and brute-force oracles, and the command line end to end.
 
+mod bad_input;
 mod cli;
 mod common;
 mod conservation;
