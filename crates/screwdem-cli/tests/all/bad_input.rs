@@ -595,6 +595,9 @@ fn particle_estimate(s: &Scenario) -> Option<usize> {
 /// (|x|/(2·R_max) > 1e18): a known gap that panics only with overflow checks (debug builds,
 /// `kx + dx` in `screwdem::insert::Obstacles::is_free`); release builds wrap harmlessly.
 fn overflows_pour_grid(s: &Scenario) -> bool {
+    if !s.groups.iter().any(|g| matches!(g.placement, Placement::Pour { .. })) {
+        return false;
+    }
     let r_max = s.groups.iter().map(|g| g.sizes.bounds().1).fold(0.0, f64::max);
     let mut reach: f64 = 0.0;
     for g in &s.groups {

@@ -371,9 +371,15 @@ pub(super) fn extruder(
             return Err(ctx.err(&fp.key("depth"), format!("got {depth} m; the insertion slab would reach into the barrel: keep it within the throat and hopper (≤ {:.4e} m)", hopper_top - rb - 2.0 * r_max)));
         }
         let spread_bottom = (slab_bottom - throat_top).max(0.0) * hopper_angle.to_radians().tan();
+        // The widest box inside the pellet space at the slab's bottom: the +x wall leans by the
+        // undercut up to the throat top, then by the hopper angle.
+        let w = 0.5 * opening_width;
+        let rim_height = (rb * rb - w * w).sqrt();
+        let undercut_x = |y: f64| w + (y - rim_height).max(0.0) * undercut.to_radians().tan();
+        let plus_x = undercut_x(slab_bottom.min(throat_top)) + spread_bottom;
         let region = Region::Box {
-            min: DVec3::new(-(0.5 * opening_width + spread_bottom), slab_bottom, back),
-            max: DVec3::new(0.5 * opening_width + spread_bottom, hopper_top, half_l + spread_bottom),
+            min: DVec3::new(-(w + spread_bottom), slab_bottom, back),
+            max: DVec3::new(plus_x, hopper_top, half_l + spread_bottom),
         };
         let mean_volume = 4.0 / 3.0 * PI * (0.5 * (r_min + r_max)).powi(3);
         let target = (fraction * region.volume() / mean_volume).round() as usize;
