@@ -95,7 +95,8 @@ impl<'a> Obstacles<'a> {
         self.grid.entry(k).or_default().push((wrapped, r));
     }
 
-    /// True when a sphere at `p` of radius `r` overlaps no obstacle sphere and no active wall.
+    /// True when a sphere at `p` of radius `r` overlaps no obstacle sphere and no active wall,
+    /// and its centre is not inside a wall's solid or outside the space a wall encloses.
     pub fn is_free(&self, p: DVec3, r: f64) -> bool {
         let wrapped = self.domain.wrap(p);
         // Images of the centre across nearby periodic faces, so neighbours there are found too.
@@ -136,6 +137,7 @@ impl<'a> Obstacles<'a> {
         let mut touches_wall = false;
         for (wall, pose) in self.walls {
             if pose.active {
+                touches_wall |= wall.escaped(pose, p);
                 wall.contacts_at(pose, p, r, 0.0, |c| touches_wall |= c.overlap > 0.0);
             }
         }

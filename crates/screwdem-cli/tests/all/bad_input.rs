@@ -178,59 +178,17 @@ fn valid_scenarios() -> &'static [(String, String)] {
     })
 }
 
+/// Odd values for numbers and other values, `|`-separated.
+const ODD_VALUES: &str = "\
+    0|0.0|-0.0|-1|-1.0|1|2|1e308|-1e308|1e-308|5e-324|1e999|nan|+nan|-nan|inf|+inf|-inf|NaN|Infinity|\
+    9223372036854775807|-9223372036854775808|18446744073709551615|99999999999999999999|0x10|0o7|0b1|1_000|1__0|\
+    1.|.5|1e|--1|\"1\"|\"\"|true|false|[]|[0.0]|[0.0, 0.0, 0.0]|[0.0, 1.0, 0.0, 2.0]|[nan, inf, -inf]|\
+    [[0.0, 0.0, 0.0]]|{}|{ model = \"hertz\" }|1979-05-27T07:32:00Z|'x'";
+
 /// Values a mutation may put where a number or any value stood.
 fn value() -> impl Strategy<Value = String> {
     prop_oneof![
-        prop::sample::select(vec![
-            "0",
-            "0.0",
-            "-0.0",
-            "-1",
-            "-1.0",
-            "1",
-            "2",
-            "1e308",
-            "-1e308",
-            "1e-308",
-            "5e-324",
-            "1e999",
-            "nan",
-            "+nan",
-            "-nan",
-            "inf",
-            "+inf",
-            "-inf",
-            "NaN",
-            "Infinity",
-            "9223372036854775807",
-            "-9223372036854775808",
-            "18446744073709551615",
-            "99999999999999999999",
-            "0x10",
-            "0o7",
-            "0b1",
-            "1_000",
-            "1__0",
-            "1.",
-            ".5",
-            "1e",
-            "--1",
-            "\"1\"",
-            "\"\"",
-            "true",
-            "false",
-            "[]",
-            "[0.0]",
-            "[0.0, 0.0, 0.0]",
-            "[0.0, 1.0, 0.0, 2.0]",
-            "[nan, inf, -inf]",
-            "[[0.0, 0.0, 0.0]]",
-            "{}",
-            "{ model = \"hertz\" }",
-            "1979-05-27T07:32:00Z",
-            "'x'",
-        ])
-        .prop_map(str::to_string),
+        prop::sample::select(ODD_VALUES.split('|').collect::<Vec<_>>()).prop_map(str::to_string),
         any::<f64>().prop_map(|f| format!("{f:?}")),
         any::<i64>().prop_map(|i| i.to_string()),
         (-12i32..12).prop_map(|e| format!("1e{e}")),
@@ -463,86 +421,19 @@ fn apply(text: &str, m: &Mutation) -> String {
     }
 }
 
+/// Key segments of `--set` keys: schema keys, indices and odd ones.
+const KEY_SEGMENTS: &str = "\
+    time dt duration physics gravity skin reference_speed domain min max periodic material name density \
+    poisson_ratio youngs_modulus contact materials normal tangential model k1 k2 kn restitution friction wall \
+    plane point polygon vertices cylinder cone radius axis side rotation rpm rate active_until particles \
+    explicit position velocity lattice spacing count pour region box size sink output interval trajectory ids \
+    vtk extruder channel_depth operation screw_rpm exit torpedo gap feed version seed 0 1 2 99 ü";
+
 /// `--set` overrides with real and made-up keys.
 fn overrides() -> impl Strategy<Value = Vec<String>> {
     let segment = prop_oneof![
-        prop::sample::select(vec![
-            "time",
-            "dt",
-            "duration",
-            "physics",
-            "gravity",
-            "skin",
-            "reference_speed",
-            "domain",
-            "min",
-            "max",
-            "periodic",
-            "material",
-            "name",
-            "density",
-            "poisson_ratio",
-            "youngs_modulus",
-            "contact",
-            "materials",
-            "normal",
-            "tangential",
-            "model",
-            "k1",
-            "k2",
-            "kn",
-            "restitution",
-            "friction",
-            "wall",
-            "plane",
-            "point",
-            "polygon",
-            "vertices",
-            "cylinder",
-            "cone",
-            "radius",
-            "axis",
-            "side",
-            "rotation",
-            "rpm",
-            "rate",
-            "active_until",
-            "particles",
-            "explicit",
-            "position",
-            "velocity",
-            "lattice",
-            "spacing",
-            "count",
-            "pour",
-            "region",
-            "box",
-            "size",
-            "sink",
-            "output",
-            "interval",
-            "trajectory",
-            "ids",
-            "vtk",
-            "extruder",
-            "channel_depth",
-            "operation",
-            "screw_rpm",
-            "exit",
-            "torpedo",
-            "gap",
-            "feed",
-            "version",
-            "seed",
-            "0",
-            "1",
-            "2",
-            "99",
-            "",
-            " ",
-            "ü",
-        ])
-        .prop_map(str::to_string),
+        prop::sample::select(KEY_SEGMENTS.split_whitespace().chain(["", " "]).collect::<Vec<_>>())
+            .prop_map(str::to_string),
         "[a-z_]{1,8}",
     ];
     let key = prop::collection::vec(segment, 1..5).prop_map(|s| s.join("."));

@@ -407,14 +407,27 @@ impl Scenario {
                     let (lo, hi) = region_bounds(region);
                     let wall_poses: Vec<(&Wall, screwdem::walls::WallPose)> =
                         sim.walls.iter().zip(poses.iter().copied()).collect();
-                    let obstacles = Obstacles::new(2.0 * r_max, &self.settings.domain, &wall_poses);
+                    let mut obstacles = Obstacles::new(2.0 * r_max, &self.settings.domain, &wall_poses);
                     let basis =
                         [DVec3::ZERO, DVec3::new(0.5, 0.5, 0.0), DVec3::new(0.5, 0.0, 0.5), DVec3::new(0.0, 0.5, 0.5)];
-                    let mut sites: Vec<DVec3> = cubic_lattice(lo, hi, pitch, 0.0, None)
+                    let mut candidates: Vec<DVec3> = cubic_lattice(lo, hi, pitch, 0.0, None)
                         .into_iter()
                         .flat_map(|corner| basis.map(|b| corner + pitch * b))
                         .filter(|x| region.contains(*x) && obstacles.is_free(*x, r_max))
                         .collect();
+                    // Random sites, each clear of those already taken (across periodic faces too:
+                    // the lattice need not tile the periodic box).
+                    candidates.shuffle(&mut sim.rng);
+                    let mut sites = Vec::with_capacity(*count);
+                    for x in candidates {
+                        if sites.len() == *count {
+                            break;
+                        }
+                        if obstacles.is_free(x, r_max) {
+                            obstacles.add(x, r_max);
+                            sites.push(x);
+                        }
+                    }
                     drop(obstacles);
                     drop(wall_poses);
                     if sites.len() < *count {
@@ -426,8 +439,6 @@ impl Scenario {
                             ),
                         ));
                     }
-                    sites.shuffle(&mut sim.rng);
-                    sites.truncate(*count);
                     sites.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.y.total_cmp(&b.y)).then(a.x.total_cmp(&b.x)));
                     sites
                         .into_iter()
