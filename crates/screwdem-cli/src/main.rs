@@ -211,7 +211,11 @@ fn load(file: Option<PathBuf>, preset: Option<String>, sets: &[String]) -> Resul
         }
     };
     let parsed = apply_overrides(&name, &text, sets).and_then(|t| Scenario::parse(&name, &t));
-    parsed.map_err(|e| {
+    parsed.map_err(|mut e| {
+        // With overrides, line numbers refer to the rewritten text that the diagnostic shows.
+        if !sets.is_empty() && e.span.is_some() {
+            e.file = format!("{} (after --set)", e.file);
+        }
         report_scenario_error(&e);
         ExitCode::from(EXIT_BAD_INPUT)
     })

@@ -145,7 +145,9 @@ impl<'a> Obstacles<'a> {
     }
 
     fn raw_key(&self, p: DVec3) -> (i64, i64, i64) {
-        ((p.x / self.cell).floor() as i64, (p.y / self.cell).floor() as i64, (p.z / self.cell).floor() as i64)
+        // Clamped so that neighbouring keys never overflow, however far out a point lies.
+        let k = |x: f64| (x / self.cell).floor().clamp(-1e15, 1e15) as i64;
+        (k(p.x), k(p.y), k(p.z))
     }
 }
 
@@ -160,7 +162,7 @@ pub fn pour(
     rng: &mut impl rand::Rng,
     max_attempts: usize,
 ) -> Result<Vec<(DVec3, f64)>, InsertError> {
-    let mut placed = Vec::with_capacity(count);
+    let mut placed = Vec::new();
     for _ in 0..count {
         let r = sizes.sample(rng);
         let inner = region.shrunk(r).ok_or(InsertError::RegionTooSmall { radius: r })?;
@@ -190,7 +192,9 @@ pub fn cubic_lattice(min: DVec3, max: DVec3, spacing: f64, max_radius: f64, limi
     if n.min_element() < 0.0 {
         return Vec::new();
     }
-    let (nx, ny, nz) = (n.x as usize + 1, n.y as usize + 1, n.z as usize + 1);
+    // Capped so that absurd boxes cannot overflow the counts (the loop stops at `limit` anyway).
+    let count = |v: f64| v.min(1e9) as usize + 1;
+    let (nx, ny, nz) = (count(n.x), count(n.y), count(n.z));
     let mut points = Vec::new();
     let cap = limit.unwrap_or(usize::MAX);
     'fill: for k in 0..nz {

@@ -128,7 +128,7 @@ pub(super) fn extruder(
         ));
     }
     let wall_temperature = op.wall_temperature.unwrap_or(80.0);
-    if !(wall_temperature > -super::CELSIUS_TO_KELVIN) {
+    if !(wall_temperature > -super::CELSIUS_TO_KELVIN && wall_temperature.is_finite()) {
         return Err(ctx
             .err(&op_path.key("wall_temperature"), format!("got {wall_temperature} °C; must be above absolute zero")));
     }
@@ -156,7 +156,7 @@ pub(super) fn extruder(
         ));
     }
     let feed_temperature = feed.temperature.unwrap_or(25.0);
-    if !(feed_temperature > -super::CELSIUS_TO_KELVIN) {
+    if !(feed_temperature > -super::CELSIUS_TO_KELVIN && feed_temperature.is_finite()) {
         return Err(ctx.err(&fp.key("temperature"), format!("got {feed_temperature} °C; must be above absolute zero")));
     }
     let feed_kelvin = feed_temperature + super::CELSIUS_TO_KELVIN;

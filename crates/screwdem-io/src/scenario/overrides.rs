@@ -51,6 +51,12 @@ pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String
                     ));
                 }
                 if last {
+                    if item[index].is_table_like() {
+                        return Err(fail(
+                            key,
+                            format!("`{key}` is a table; set one of its keys instead, e.g. `{key}.name=...`"),
+                        ));
+                    }
                     item[index] = Item::Value(value.clone());
                     break;
                 }
@@ -63,6 +69,13 @@ pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String
                     ));
                 }
                 if last {
+                    let existing = item.get(part);
+                    if existing.is_some_and(|e| e.is_table() || e.is_array_of_tables()) {
+                        return Err(fail(
+                            key,
+                            format!("`{key}` is a table; set one of its keys instead, e.g. `{key}.<key>=...`"),
+                        ));
+                    }
                     item[*part] = Item::Value(value.clone());
                     break;
                 }

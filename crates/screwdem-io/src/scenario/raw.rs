@@ -4,8 +4,25 @@
 
 use serde::Deserialize;
 
-/// A 3-vector written as `[x, y, z]`.
-pub type Vec3 = [f64; 3];
+/// A 3-vector written as `[x, y, z]`: exactly three numbers (a longer or shorter array is an
+/// error, never truncated).
+#[derive(Clone, Copy, PartialEq)]
+pub struct Vec3(pub [f64; 3]);
+
+impl std::fmt::Debug for Vec3 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.0)
+    }
+}
+
+impl<'de> Deserialize<'de> for Vec3 {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        let array: [f64; 3] =
+            v.as_slice().try_into().map_err(|_| serde::de::Error::invalid_length(v.len(), &"3 numbers [x, y, z]"))?;
+        Ok(Vec3(array))
+    }
+}
 
 /// The whole file.
 #[derive(Debug, Deserialize)]
@@ -176,7 +193,7 @@ pub struct RawMaterial {
 #[serde(deny_unknown_fields)]
 pub struct RawContact {
     /// The two material names (may be equal).
-    pub materials: [String; 2],
+    pub materials: Vec<String>,
     pub normal: RawNormal,
     #[serde(default)]
     pub tangential: Option<RawTangential>,

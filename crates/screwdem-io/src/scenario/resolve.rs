@@ -18,6 +18,9 @@ use screwdem::simulation::{Settings, Simulation, Sink};
 use screwdem::walls::{Housing, Plane, Polygon, Revolution, Rotation, Screw, Side, Wall, WallGeometry};
 use std::f64::consts::PI;
 
+/// Most particles one group may create.
+pub const MAX_PARTICLES: usize = 100_000_000;
+
 /// Offset between °C (file) and K (engine).
 pub const CELSIUS_TO_KELVIN: f64 = 273.15;
 
@@ -204,7 +207,7 @@ impl Ctx<'_> {
     }
 
     fn finite3(&self, path: &KeyPath, v: Vec3) -> Result<DVec3, ScenarioError> {
-        let d = DVec3::from_array(v);
+        let d = DVec3::from_array(v.0);
         if d.is_finite() {
             Ok(d)
         } else {
@@ -318,7 +321,7 @@ impl Scenario {
                 file: file.to_string(),
                 source_text: text.to_string(),
                 span: e.span(),
-                key: key_at(text, e.span()),
+                key: key_at(text, e.span(), e.message()),
                 message,
             }
         })?;
@@ -495,6 +498,11 @@ fn improve_serde_message(message: &str) -> String {
         return format!("unknown model `{variant}`{hint}; valid: {}", expected.replace("one of ", ""));
     }
     let mut m = message.to_string();
+    // "expected struct RawPlane" names a Rust type: say what to write instead.
+    while let Some(k) = m.find("expected struct Raw") {
+        let end = m[k + 16..].find(|c: char| !c.is_alphanumeric()).map_or(m.len(), |e| k + 16 + e);
+        m.replace_range(k..end, "expected a table { ... } (see docs/scenario.md)");
+    }
     for (rust, plain) in [
         ("expected usize", "expected a whole number ≥ 0"),
         ("expected u64", "expected a whole number ≥ 0"),
@@ -508,26 +516,95 @@ fn improve_serde_message(message: &str) -> String {
     m
 }
 
-/// The dotted key whose value contains byte `span.start`, recovered from the text.
-fn key_at(text: &str, span: Option<std::ops::Range<usize>>) -> String {
+/// The dotted key (with array indices) of the innermost key or value of the document that
+/// contains byte `span.start`; a "missing field" message adds the missing key to it.
+fn key_at(text: &str, span: Option<std::ops::Range<usize>>, message: &str) -> String {
+    let missing = message.strip_prefix("missing field `").and_then(|r| r.split('`').next()).map(str::to_string);
     let Some(span) = span else { return "(file)".into() };
-    let start = span.start.min(text.len());
+    let Ok(doc) = toml_edit::Document::parse(text.to_string()) else {
+        // Not TOML at all (a syntax error): name the key on the error's line.
+        return key_on_line(text, span.start);
+    };
+    let mut best = None;
+    innermost(doc.as_item(), &KeyPath::root(), span.start, &mut best);
+    let mut path = best.unwrap_or_default();
+    if let Some(m) = missing {
+        path = path.key(&m);
+    }
+    if path.0.is_empty() { "(file)".into() } else { path.to_string() }
+}
+
+/// For text that does not parse: `table.key` from the nearest header above `offset` and the key
+/// written on its line.
+fn key_on_line(text: &str, offset: usize) -> String {
+    let start = offset.min(text.len());
     let line_start = text[..start].rfind('\n').map_or(0, |k| k + 1);
     let line_end = text[start..].find('\n').map_or(text.len(), |k| start + k);
     let line = text[line_start..line_end].trim();
-    let table = text[..line_start]
-        .lines()
-        .rev()
-        .map(str::trim)
-        .find(|l| l.starts_with('['))
-        .map(|l| l.trim_matches(|c| c == '[' || c == ']').to_string());
-    let key =
-        if line.starts_with('[') { String::new() } else { line.split('=').next().unwrap_or("").trim().to_string() };
+    let header =
+        |l: &str| l.split('#').next().unwrap_or("").trim().trim_matches(|c| c == '[' || c == ']').trim().to_string();
+    let table = text[..line_start].lines().rev().map(str::trim).find(|l| l.starts_with('[')).map(header);
+    if line.starts_with('[') {
+        return header(line);
+    }
+    let key = line.split('=').next().unwrap_or("").trim().to_string();
     match (table, key.is_empty()) {
-        (Some(t), false) if !line.starts_with('[') => format!("{t}.{key}"),
-        (Some(t), _) => t,
+        (Some(t), false) => format!("{t}.{key}"),
+        (Some(t), true) => t,
         (None, false) => key,
         (None, true) => "(file)".into(),
+    }
+}
+
+/// Records in `best` the deepest path whose key or value span contains `offset`.
+fn innermost(item: &toml_edit::Item, path: &KeyPath, offset: usize, best: &mut Option<KeyPath>) {
+    let contains =
+        |r: Option<std::ops::Range<usize>>| r.is_some_and(|r| r.start <= offset && offset < r.end.max(r.start + 1));
+    match item {
+        toml_edit::Item::Table(t) => {
+            if contains(t.span()) {
+                *best = Some(path.clone());
+            }
+            for (k, v) in t.iter() {
+                let child = path.key(k);
+                if contains(t.key(k).and_then(|key| key.span())) {
+                    *best = Some(child.clone());
+                }
+                innermost(v, &child, offset, best);
+            }
+        }
+        toml_edit::Item::ArrayOfTables(a) => {
+            for (n, t) in a.iter().enumerate() {
+                innermost(&toml_edit::Item::Table(t.clone()), &path.index(n), offset, best);
+            }
+        }
+        toml_edit::Item::Value(v) => innermost_value(v, path, offset, best),
+        toml_edit::Item::None => {}
+    }
+}
+
+fn innermost_value(v: &toml_edit::Value, path: &KeyPath, offset: usize, best: &mut Option<KeyPath>) {
+    let contains =
+        |r: Option<std::ops::Range<usize>>| r.is_some_and(|r| r.start <= offset && offset < r.end.max(r.start + 1));
+    if contains(v.span()) {
+        *best = Some(path.clone());
+    }
+    match v {
+        toml_edit::Value::InlineTable(t) => {
+            for (k, child) in t.iter() {
+                let p = path.key(k);
+                if contains(t.key(k).and_then(|key| key.span())) {
+                    *best = Some(p.clone());
+                }
+                innermost_value(child, &p, offset, best);
+            }
+        }
+        toml_edit::Value::Array(a) => {
+            for (n, child) in a.iter().enumerate() {
+                innermost_value(child, &path.index(n), offset, best);
+            }
+        }
+        _ => {}
     }
 }
 
@@ -665,6 +742,12 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
     let mut laws: Vec<NamedLaw> = Vec::new();
     for (k, c) in raw.contacts.iter().enumerate() {
         let p = root.key("contact").index(k);
+        if c.materials.len() != 2 {
+            return Err(ctx.err(
+                &p.key("materials"),
+                format!("got {} names; give exactly two material names, e.g. [\"hdpe\", \"steel\"]", c.materials.len()),
+            ));
+        }
         let a = material_id(&p.key("materials").index(0), &c.materials[0])?;
         let b = material_id(&p.key("materials").index(1), &c.materials[1])?;
         if laws.iter().any(|l| (l.materials == [a, b]) || (l.materials == [b, a])) {
@@ -710,8 +793,18 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
                 }
             }
         }
-    } else if !groups.is_empty() {
+    } else if !groups.is_empty() || !feeders.is_empty() {
         return Err(ctx.err(&root, "no [[contact]] law defined: particles need one per material pair they can form"));
+    } else {
+        // No particle can ever touch anything: a placeholder law completes the engine's table
+        // (it is never evaluated).
+        let placeholder =
+            ContactLaw { normal: NormalModel::Linear { kn: 1.0, damping: 0.0 }, tangential: TangentialModel::None };
+        for a in 0..materials.len() as MaterialId {
+            for b in a..materials.len() as MaterialId {
+                complete.push(NamedLaw { materials: [a, b], law: placeholder });
+            }
+        }
     }
 
     // Domain.
@@ -964,16 +1057,29 @@ fn particle_group(
             if spacing < d_max {
                 return Err(ctx.err(&q.key("spacing"), format!("got {spacing} m; the pitch must be at least the largest diameter {d_max} m so neighbours do not overlap")));
             }
-            if l.count == Some(0) {
-                return Err(ctx.err(&q.key("count"), "got 0; give a positive count or leave it out to fill the box"));
+            if l.count == Some(0) || l.count.is_some_and(|c| c > MAX_PARTICLES) {
+                return Err(ctx.err(
+                    &q.key("count"),
+                    format!(
+                        "got {}; give a count between 1 and {MAX_PARTICLES}, or leave it out to fill the box",
+                        l.count.unwrap_or(0)
+                    ),
+                ));
+            }
+            let sites = ((max - min) / spacing).floor() + DVec3::ONE;
+            if l.count.is_none() && !(sites.element_product() <= MAX_PARTICLES as f64) {
+                return Err(ctx.err(&q.key("max"), format!("the box holds {:.3e} lattice sites; at most {MAX_PARTICLES} are supported: shrink the box or give `count`", sites.element_product())));
             }
             (Placement::Lattice { min, max, spacing, count: l.count }, sizes)
         }
         (None, None, Some(pr)) => {
             let q = p.key("pour");
             let sizes = sizes.ok_or_else(|| ctx.err(p, "a pour needs `radius = r` or a `size` distribution"))?;
-            if pr.count == 0 {
-                return Err(ctx.err(&q.key("count"), "got 0; a pour needs a positive count"));
+            if pr.count == 0 || pr.count > MAX_PARTICLES {
+                return Err(ctx.err(
+                    &q.key("count"),
+                    format!("got {}; a pour needs between 1 and {MAX_PARTICLES} particles", pr.count),
+                ));
             }
             let region = region(ctx, &q.key("region"), &pr.region)?;
             let r_max = sizes.bounds().1;
