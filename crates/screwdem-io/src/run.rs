@@ -77,17 +77,6 @@ pub struct ParticleCounts {
     pub lost: u64,
 }
 
-/// Per-stage wall time (s).
-#[derive(Clone, Debug, Serialize)]
-pub struct StageSeconds {
-    pub neighbours: f64,
-    pub pair_forces: f64,
-    pub wall_forces: f64,
-    pub integrate: f64,
-    pub bookkeeping: f64,
-    pub rebuilds: u64,
-}
-
 /// `summary.json`.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -106,7 +95,8 @@ pub struct Summary {
     pub kinetic_energy_j: f64,
     /// The first escaped particles (a correct run has none).
     pub escapes: Vec<screwdem::simulation::Escape>,
-    pub stages_s: StageSeconds,
+    /// Wall seconds per stage of the time step, and the number of neighbour-list rebuilds.
+    pub stages_s: screwdem::timers::StageTimers,
     pub warnings: Vec<String>,
     /// Times the run was resumed from a checkpoint.
     pub resumed: u32,
@@ -372,7 +362,6 @@ fn drive(
     let total_wall = driver.wall_time + wall_time;
 
     let removed: u64 = sim.counts.removed.iter().sum();
-    let t = sim.timers;
     let summary = Summary {
         version: env!("CARGO_PKG_VERSION").to_string(),
         scenario: scenario.name.clone(),
@@ -403,14 +392,7 @@ fn drive(
         kinetic_energy_j: 0.0
             + sim.particles.translational_kinetic_energy()
             + sim.particles.rotational_kinetic_energy(),
-        stages_s: StageSeconds {
-            neighbours: t.neighbours,
-            pair_forces: t.pair_forces,
-            wall_forces: t.wall_forces,
-            integrate: t.integrate,
-            bookkeeping: t.bookkeeping,
-            rebuilds: t.rebuilds,
-        },
+        stages_s: sim.timers,
         warnings: scenario.warnings.clone(),
         resumed,
     };
