@@ -80,7 +80,7 @@ fn kernels(c: &mut Criterion) {
     group.throughput(Throughput::Elements(p.len() as u64));
     group
         .bench_function(format!("pair_forces walton-braun+walton ({} pellets, {} pairs)", p.len(), pairs.len()), |b| {
-            b.iter(|| pair_forces(black_box(&mut contacts), black_box(p), &bed.laws, &bed.domain, bed.dt))
+            b.iter(|| pair_forces(black_box(&mut contacts), black_box(p), &bed.laws, &bed.domain, bed.dt, None))
         });
     group.bench_function(format!("cell_list_pairs ({} pellets)", p.len()), |b| {
         b.iter(|| cell_list_pairs(black_box(&p.position), black_box(&p.radius), SKIN, &bed.domain))

@@ -2,6 +2,7 @@
 //! parallel) into its own output slot; particles then gather their slots in a fixed order, so
 //! results are bit-identical whatever the thread count.
 
+use crate::contact::heat::HeatModel;
 use crate::contact::{ContactHistory, ContactPoint, LawTable};
 use crate::domain::Domain;
 use crate::interactions::{FeatureSlot, NO_FEATURE, PairContacts, PairOutput, WallContacts, WallOutput};
@@ -26,7 +27,16 @@ fn reduced_mass(p: &Particles, i: usize, j: usize) -> f64 {
 /// point lies at mid-overlap, at lever arms l_i = R_i − α/2 and l_j = R_j − α/2 (l_i + l_j = |d|,
 /// so angular momentum is conserved exactly). Relative velocity at the contact:
 /// v = v_i − v_j − (l_i·ω_i + l_j·ω_j) × n. Torques: τ_i = −l_i·n × F, τ_j = −l_j·n × F.
-pub fn pair_forces(pairs: &mut PairContacts, p: &Particles, laws: &LawTable, domain: &Domain, dt: f64) {
+///
+/// With a heat model, also the conducted heat q = H·(T_j − T_i) into i ([`HeatModel`]).
+pub fn pair_forces(
+    pairs: &mut PairContacts,
+    p: &Particles,
+    laws: &LawTable,
+    domain: &Domain,
+    dt: f64,
+    heat: Option<&HeatModel>,
+) {
     let PairContacts { i, j, history, touching, output, .. } = pairs;
     i.par_iter()
         .zip(j.par_iter())
@@ -66,7 +76,16 @@ pub fn pair_forces(pairs: &mut PairContacts, p: &Particles, laws: &LawTable, dom
             let law = laws.law(p.material[a], p.material[b]);
             let f = law.evaluate(&contact, hist, dt);
             let n_cross_ft = n.cross(f.tangential);
-            *out = PairOutput { force: f.total(n), torque_i: -lever_a * n_cross_ft, torque_j: -lever_b * n_cross_ft };
+            let heat = heat.map_or(0.0, |h| {
+                let radius = h.pair_radius(p.radius[a], p.radius[b], dist);
+                h.pair_conductance(p.material[a], p.material[b], radius) * (p.temperature[b] - p.temperature[a])
+            });
+            *out = PairOutput {
+                force: f.total(n),
+                torque_i: -lever_a * n_cross_ft,
+                torque_j: -lever_b * n_cross_ft,
+                heat,
+            };
         });
 }
 
@@ -75,6 +94,9 @@ pub fn pair_forces(pairs: &mut PairContacts, p: &Particles, laws: &LawTable, dom
 /// For each feature the wall reports with signed distance δ < R: α = R − δ, lever l = R − α/2,
 /// contact point x_c = x − l·n, relative velocity v − l·ω × n − v_wall(x_c). History slots follow
 /// features: a feature no longer touching frees its slot.
+///
+/// With a heat model, a wall at fixed temperature T_w conducts q = H·(T_w − T) into the
+/// particle through every heated feature it touches ([`HeatModel`]); other walls are adiabatic.
 pub fn wall_forces(
     contacts: &mut WallContacts,
     p: &Particles,
@@ -82,6 +104,7 @@ pub fn wall_forces(
     poses: &[WallPose],
     laws: &LawTable,
     dt: f64,
+    heat: Option<&HeatModel>,
 ) {
     let WallContacts { particle, wall, slots, output, .. } = contacts;
     particle
@@ -127,6 +150,12 @@ pub fn wall_forces(
                 out.torque += -lever * n.cross(f.tangential);
                 out.wall_torque += (point - pose.origin()).cross(-force);
                 out.touching += 1;
+                if let (Some(h), Some(t_wall)) = (heat, wall.temperature)
+                    && wall.geometry.heated(c.feature)
+                {
+                    let radius = h.wall_radius(p.radius[s], c.overlap);
+                    out.heat += h.wall_conductance(p.material[s], radius) * (t_wall - p.temperature[s]);
+                }
             });
             for slot in slots.iter_mut() {
                 if slot.feature != NO_FEATURE && !seen[..seen_len].contains(&slot.feature) {

@@ -34,6 +34,8 @@ pub struct PairOutput {
     pub force: DVec3,
     pub torque_i: DVec3,
     pub torque_j: DVec3,
+    /// Heat flow into i (W); j receives the opposite.
+    pub heat: f64,
 }
 
 /// Candidate pairs of the neighbour list with their histories.
@@ -113,22 +115,26 @@ impl PairContacts {
         self.touching.iter().filter(|&&t| t).count()
     }
 
-    /// Sum of the pair forces and torques acting on particle slot `s`, in a fixed order.
+    /// Sum of the pair forces, torques and heat flows acting on particle slot `s`, in a fixed
+    /// order.
     #[inline]
-    pub fn gather(&self, s: usize) -> (DVec3, DVec3) {
+    pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
         let mut f = DVec3::ZERO;
         let mut t = DVec3::ZERO;
+        let mut q = 0.0;
         for &r in &self.refs[self.offsets[s] as usize..self.offsets[s + 1] as usize] {
             let out = &self.output[(r >> 1) as usize];
             if r & 1 == 0 {
                 f += out.force;
                 t += out.torque_i;
+                q += out.heat;
             } else {
                 f -= out.force;
                 t += out.torque_j;
+                q -= out.heat;
             }
         }
-        (f, t)
+        (f, t, q)
     }
 }
 
@@ -157,6 +163,8 @@ pub struct WallOutput {
     pub torque: DVec3,
     /// Torque on the wall about its rotation origin (world origin if static) (N·m).
     pub wall_torque: DVec3,
+    /// Heat flow into the particle (W).
+    pub heat: f64,
     /// Number of features touching.
     pub touching: u8,
 }
@@ -221,11 +229,13 @@ impl WallContacts {
         self.offsets = offsets;
     }
 
-    /// Sum of wall forces and torques on particle slot `s`.
+    /// Sum of wall forces, torques and heat flows on particle slot `s`.
     #[inline]
-    pub fn gather(&self, s: usize) -> (DVec3, DVec3) {
+    pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
         let range = self.offsets[s] as usize..self.offsets[s + 1] as usize;
-        self.output[range].iter().fold((DVec3::ZERO, DVec3::ZERO), |(f, t), o| (f + o.force, t + o.torque))
+        self.output[range]
+            .iter()
+            .fold((DVec3::ZERO, DVec3::ZERO, 0.0), |(f, t, q), o| (f + o.force, t + o.torque, q + o.heat))
     }
 
     /// Number of touching particle–wall feature contacts.

@@ -13,6 +13,7 @@
 //!    non-finite values.
 
 use crate::contact::LawTable;
+use crate::contact::heat::HeatModel;
 use crate::domain::Domain;
 use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
@@ -173,6 +174,8 @@ pub struct Simulation {
     pub sinks: Vec<Sink>,
     /// Level-controlled inserters, checked in order.
     pub feeders: Vec<Feeder>,
+    /// Contact heat conduction; `None` keeps temperatures fixed.
+    pub heat: Option<HeatModel>,
     pub particles: Particles,
     /// Simulated time (s).
     pub time: f64,
@@ -226,6 +229,7 @@ impl Simulation {
             walls,
             sinks,
             feeders: Vec::new(),
+            heat: None,
             particles,
             time: 0.0,
             steps: 0,
@@ -324,9 +328,17 @@ impl Simulation {
         t = self.timers.lap(Stage::Neighbours, t);
 
         let dt = self.settings.dt;
-        pair_forces(&mut self.pairs, &self.particles, &self.laws, &self.settings.domain, dt);
+        pair_forces(&mut self.pairs, &self.particles, &self.laws, &self.settings.domain, dt, self.heat.as_ref());
         t = self.timers.lap(Stage::PairForces, t);
-        wall_forces(&mut self.wall_contacts, &self.particles, &self.walls, &self.ws.poses, &self.laws, dt);
+        wall_forces(
+            &mut self.wall_contacts,
+            &self.particles,
+            &self.walls,
+            &self.ws.poses,
+            &self.laws,
+            dt,
+            self.heat.as_ref(),
+        );
         self.sum_wall_loads();
         t = self.timers.lap(Stage::WallForces, t);
 
@@ -372,21 +384,40 @@ impl Simulation {
         let gravity = self.settings.gravity;
         let pairs = &self.pairs;
         let walls = &self.wall_contacts;
-        let Particles { mass, inertia, frozen, force, torque, velocity, angular_velocity, position, .. } =
-            &mut self.particles;
+        // 1/c_p per material, when heat is conducted.
+        let inverse_heat_capacity: Option<Vec<f64>> =
+            self.heat.as_ref().map(|h| h.materials.iter().map(|m| 1.0 / m.heat_capacity).collect());
+        let Particles {
+            mass,
+            inertia,
+            frozen,
+            material,
+            force,
+            torque,
+            velocity,
+            angular_velocity,
+            position,
+            temperature,
+            ..
+        } = &mut self.particles;
         force
             .par_iter_mut()
             .zip(torque.par_iter_mut())
             .zip(velocity.par_iter_mut())
             .zip(angular_velocity.par_iter_mut())
             .zip(position.par_iter_mut())
+            .zip(temperature.par_iter_mut())
             .enumerate()
             .with_min_len(512)
-            .for_each(|(s, ((((f, tq), v), w), x))| {
-                let (fp, tp) = pairs.gather(s);
-                let (fw, tw) = walls.gather(s);
+            .for_each(|(s, (((((f, tq), v), w), x), temp))| {
+                let (fp, tp, qp) = pairs.gather(s);
+                let (fw, tw, qw) = walls.gather(s);
                 *f = fp + fw + mass[s] * gravity;
                 *tq = tp + tw;
+                if let Some(inv_c) = &inverse_heat_capacity {
+                    // m·c_p·dT/dt = Σ q (explicit Euler, every step).
+                    *temp += (qp + qw) * dt * inv_c[material[s] as usize] / mass[s];
+                }
                 if frozen[s] {
                     return;
                 }

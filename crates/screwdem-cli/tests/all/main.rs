@@ -6,6 +6,7 @@ mod cli;
 mod common;
 mod conservation;
 mod extruder;
+mod heat;
 mod hertz;
 mod impact;
 mod neighbours;

@@ -147,7 +147,7 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
         let target = 0.5 * FRICTION * K1 * overlap;
         let mut steps = 0;
         loop {
-            pair_forces(&mut pairs, &p, &table, &domain, dt);
+            pair_forces(&mut pairs, &p, &table, &domain, dt, None);
             steps += 1;
             let f = pairs.output[0].force;
             if (f - f.x * DVec3::X).length() >= target {
@@ -157,7 +157,7 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
         }
         // Stop sliding (one evaluation at rest, so no dashpot force remains in T).
         p.velocity[0] = DVec3::ZERO;
-        pair_forces(&mut pairs, &p, &table, &domain, dt);
+        pair_forces(&mut pairs, &p, &table, &domain, dt, None);
         // Body frame: centre of mass at the origin.
         let masses = [p.mass[0], p.mass[1]];
         let com = (masses[0] * p.position[0] + masses[1] * p.position[1]) / (masses[0] + masses[1]);
@@ -183,7 +183,7 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
                 p.velocity[s] = omega.cross(p.position[s]);
                 p.angular_velocity[s] = omega;
             }
-            pair_forces(&mut pairs, &p, &table, &domain, dt);
+            pair_forces(&mut pairs, &p, &table, &domain, dt, None);
             let (t, n) = tangential(&pairs, &p);
             let stored = pairs.history[0].tangential.vector;
             worst_length = worst_length.max(rel_err(t.length(), t0));

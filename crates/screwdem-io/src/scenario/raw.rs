@@ -56,6 +56,8 @@ pub struct RawScenario {
     pub operation: Option<RawOperation>,
     /// Pellet feed of the extruder (flood feeding, or the periodic section's fill).
     pub feed: Option<RawFeed>,
+    /// Contact heat conduction; without this table temperatures stay fixed.
+    pub heat: Option<RawHeat>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -187,6 +189,18 @@ pub struct RawMaterial {
     pub youngs_modulus: Option<f64>,
     /// Poisson's ratio: needed by Hertz, Mindlin and the Walton default k_t0.
     pub poisson_ratio: Option<f64>,
+    /// Thermal conductivity k (W/(m·K)): needed with [heat].
+    pub thermal_conductivity: Option<f64>,
+    /// Specific heat capacity c_p (J/(kg·K)): needed with [heat].
+    pub heat_capacity: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawHeat {
+    /// "paper" (a = √(2αR − α²), the paper's eq. 24; default) or "intersection" (the exact
+    /// radius of the circle where two spheres meet).
+    pub contact_radius: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -6,6 +6,7 @@ use super::extruder::{ExtruderInfo, extruder};
 use super::raw::*;
 use rand::seq::SliceRandom;
 use screwdem::DVec3;
+use screwdem::contact::heat::{ContactRadius, HeatModel, Thermal};
 use screwdem::contact::{
     ContactLaw, LawTable, NormalModel, SpringDamping, SpringStiffness, TangentialModel, Unloading, damping_beta,
 };
@@ -31,6 +32,8 @@ pub struct Material {
     pub density: f64,
     pub youngs_modulus: Option<f64>,
     pub poisson_ratio: Option<f64>,
+    pub thermal_conductivity: Option<f64>,
+    pub heat_capacity: Option<f64>,
 }
 
 /// A validated wall, buildable into an engine [`Wall`] any number of times.
@@ -173,6 +176,8 @@ pub struct Scenario {
     pub feeders: Vec<Feeder>,
     /// The extruder, when the scenario has one.
     pub extruder: Option<ExtruderInfo>,
+    /// Contact heat conduction, when `[heat]` is given.
+    pub heat: Option<HeatModel>,
     /// Things that are allowed but probably not meant.
     pub warnings: Vec<String>,
 }
@@ -345,6 +350,7 @@ impl Scenario {
                 message: e.to_string(),
             })?;
         sim.feeders = self.feeders.clone();
+        sim.heat = self.heat.clone();
         Ok(sim)
     }
 
@@ -641,7 +647,20 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
                 ctx.err(&p.key("poisson_ratio"), format!("got {nu}; Poisson's ratio must satisfy −1 < ν < 0.5"))
             );
         }
-        materials.push(Material { name: m.name.clone(), density, youngs_modulus, poisson_ratio: m.poisson_ratio });
+        let thermal_conductivity = m
+            .thermal_conductivity
+            .map(|k| ctx.non_negative(&p.key("thermal_conductivity"), k, "a thermal conductivity (W/(m·K))"))
+            .transpose()?;
+        let heat_capacity =
+            m.heat_capacity.map(|c| ctx.positive(&p.key("heat_capacity"), c, "J/(kg·K)")).transpose()?;
+        materials.push(Material {
+            name: m.name.clone(),
+            density,
+            youngs_modulus,
+            poisson_ratio: m.poisson_ratio,
+            thermal_conductivity,
+            heat_capacity,
+        });
     }
     if materials.is_empty() {
         return Err(ctx.err(
@@ -951,6 +970,41 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         }
     }
 
+    let heat = match &raw.heat {
+        None => None,
+        Some(h) => {
+            let hp = root.key("heat");
+            let contact_radius = match h.contact_radius.as_deref().unwrap_or("paper") {
+                "paper" => ContactRadius::Paper,
+                "intersection" => ContactRadius::Intersection,
+                other => {
+                    return Err(ctx.err(
+                        &hp.key("contact_radius"),
+                        format!(
+                            "got \"{other}\"; valid: \"paper\" (a = √(2αR − α²)) or \"intersection\" (exact circle){}",
+                            did_you_mean(other, ["paper", "intersection"])
+                        ),
+                    ));
+                }
+            };
+            let mut thermal = Vec::new();
+            for (k, m) in materials.iter().enumerate() {
+                let used = used_particle_materials.contains(&(k as MaterialId));
+                match (m.thermal_conductivity, m.heat_capacity) {
+                    (Some(conductivity), Some(heat_capacity)) => thermal.push(Thermal { conductivity, heat_capacity }),
+                    _ if used => {
+                        return Err(ctx.err(
+                            &root.key("material").index(k),
+                            format!("[heat] needs `thermal_conductivity` (W/(m·K)) and `heat_capacity` (J/(kg·K)) on material `{}`, which particles are made of", m.name),
+                        ));
+                    }
+                    // Walls conduct with the particle's conductivity: wall materials need none.
+                    _ => thermal.push(Thermal { conductivity: 0.0, heat_capacity: 1.0 }),
+                }
+            }
+            Some(HeatModel { contact_radius, materials: thermal })
+        }
+    };
     let name = raw.name.clone().unwrap_or_else(|| {
         std::path::Path::new(ctx.file).file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
     });
@@ -971,6 +1025,7 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         timings,
         feeders,
         extruder: extruder_info,
+        heat,
         warnings,
     })
 }

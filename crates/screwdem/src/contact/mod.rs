@@ -1,6 +1,7 @@
 //! Contact laws: a normal and a tangential sub-model per material pair, the same law for
 //! pellet–pellet and pellet–wall contacts, with the per-contact history they need.
 
+pub mod heat;
 pub mod normal;
 pub mod tangential;
 

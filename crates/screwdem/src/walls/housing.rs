@@ -421,6 +421,10 @@ impl WallGeometry for Housing {
     fn escaped(&self, p: DVec3) -> bool {
         !self.contains(p)
     }
+
+    fn heated(&self, feature: u32) -> bool {
+        feature == BARREL
+    }
 }
 
 #[cfg(test)]

@@ -99,6 +99,12 @@ pub trait WallGeometry: Send + Sync + std::fmt::Debug {
     fn escaped(&self, _p: DVec3) -> bool {
         false
     }
+
+    /// Whether `feature` conducts heat at the wall's fixed temperature (all features by
+    /// default; the feed housing heats only the barrel, not the throat and hopper).
+    fn heated(&self, _feature: u32) -> bool {
+        true
+    }
 }
 
 /// Rigid rotation of a wall about a fixed axis at a constant rate.
