@@ -18,6 +18,7 @@ pub mod feeder;
 pub mod forces;
 pub mod insert;
 pub mod interactions;
+pub mod measure;
 pub mod neighbor;
 pub mod particles;
 pub mod region;
