@@ -100,6 +100,42 @@ pub struct Summary {
     pub warnings: Vec<String>,
     /// Times the run was resumed from a checkpoint.
     pub resumed: u32,
+    /// Screw speed, drive torque and power (extruder runs; `null` otherwise).
+    pub screw: Option<ScrewFigures>,
+    /// Discharge through the sinks (extruder runs; `null` otherwise).
+    pub throughput: Option<Throughput>,
+}
+
+/// Mean and standard deviation over the steady window; `null` when not measurable.
+#[derive(Clone, Debug, Serialize)]
+pub struct MeanStd {
+    pub mean: f64,
+    pub std: f64,
+}
+
+/// `summary.json` `screw`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ScrewFigures {
+    pub rpm: f64,
+    pub frequency_hz: f64,
+    pub torque_n_m: Option<MeanStd>,
+    pub power_w: Option<MeanStd>,
+}
+
+/// `summary.json` `throughput`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Throughput {
+    pub kg_per_h: Option<MeanStd>,
+    /// The averaging window [t0, t1] (s): the second half of the run.
+    pub steady_window_s: [f64; 2],
+    /// Dominant frequency of the discharge rate (Hz); the paper's "solids pulsing" sits at the
+    /// screw frequency.
+    pub spectrum_peak_hz: Option<f64>,
+    /// Darnell–Mol plug-flow prediction for the same geometry and friction, at bulk density
+    /// 0.55 × the pellet density (kg/h).
+    pub darnell_mol_kg_per_h: Option<f64>,
+    /// The solid-nut bound ρ_b·N·L_s·A_channel at the same bulk density (kg/h).
+    pub solid_nut_kg_per_h: Option<f64>,
 }
 
 /// Removals of one sink.
@@ -115,7 +151,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 }
 
 /// Header of `stats.csv`.
-pub const STATS_COLUMNS: [&str; 10] = [
+pub const STATS_COLUMNS: [&str; 12] = [
     "time_s",
     "particles",
     "inserted",
@@ -126,6 +162,8 @@ pub const STATS_COLUMNS: [&str; 10] = [
     "pair_contacts",
     "wall_contacts",
     "rebuilds",
+    "discharged_kg",
+    "drive_torque_n_m",
 ];
 
 /// Header of `trajectory.csv`. Velocities are the leapfrog velocities at t − Δt/2; forces are
@@ -147,7 +185,22 @@ fn stats_row(sim: &Simulation) -> Vec<f64> {
         pairs as f64,
         walls as f64,
         sim.timers.rebuilds as f64,
+        sim.counts.removed_mass.iter().sum(),
+        drive_torque(sim),
     ]
+}
+
+/// Torque (N·m) that the drive must apply to keep the rotating walls turning: the particles'
+/// torque on them projected on their rotation, with the sign that makes it positive when the
+/// particles resist the motion (power = torque × |Ω|).
+fn drive_torque(sim: &Simulation) -> f64 {
+    sim.walls
+        .iter()
+        .zip(sim.wall_loads())
+        .filter_map(|(w, load)| {
+            w.rotation.filter(|r| r.rate != 0.0).map(|r| -load.torque.dot(r.axis) * r.rate.signum())
+        })
+        .sum()
 }
 
 fn trajectory_rows(sim: &Simulation, ids: &[u64], table: &mut CsvTable) {
@@ -180,6 +233,90 @@ fn vtk_frame(sim: &Simulation) -> Vec<u8> {
             Field { name: "tracer", data: PointArray::Integers(&tracer) },
             Field { name: "force_magnitude", data: PointArray::Scalars(&force_magnitude) },
         ],
+    )
+}
+
+/// The screw and throughput figures of an extruder run from its `stats.csv` rows, averaged
+/// over the second half of the run, with a warning for each figure that cannot be measured.
+fn extruder_figures(
+    scenario: &Scenario,
+    stats: &CsvTable,
+    end: f64,
+) -> (Option<ScrewFigures>, Option<Throughput>, Vec<String>) {
+    use screwdem::measure::plug_flow::{PlugFlowInput, darnell_mol};
+    use screwdem::measure::signal::{dominant_frequency, mean_std};
+    let Some(ex) = &scenario.extruder else { return (None, None, Vec::new()) };
+    let mut warnings = Vec::new();
+    let column = |name: &str| STATS_COLUMNS.iter().position(|c| *c == name).expect("known column");
+    let (t_col, m_col, q_col) = (column("time_s"), column("discharged_kg"), column("drive_torque_n_m"));
+    let window = [0.5 * end, end];
+    let rows: Vec<&Vec<f64>> = stats.rows().iter().filter(|r| r[t_col] >= window[0]).collect();
+    let omega = ex.screw_rpm * 2.0 * std::f64::consts::PI / 60.0;
+    let torques: Vec<f64> = rows.iter().map(|r| r[q_col]).collect();
+    let torque = mean_std(&torques).map(|(mean, std)| MeanStd { mean, std });
+    if torque.is_none() {
+        warnings.push("screw torque and power: no output row in the second half of the run; run longer".into());
+    }
+    let power = torque.as_ref().map(|t| MeanStd { mean: t.mean * omega, std: t.std * omega });
+    // Discharge rate between consecutive rows (kg/h).
+    let rates: Vec<f64> =
+        rows.windows(2).map(|w| (w[1][m_col] - w[0][m_col]) / (w[1][t_col] - w[0][t_col]) * 3600.0).collect();
+    let discharged = rows.last().zip(rows.first()).is_some_and(|(b, a)| b[m_col] > a[m_col]);
+    let kg_per_h = if discharged {
+        mean_std(&rates).map(|(mean, std)| MeanStd { mean, std })
+    } else {
+        warnings.push(format!(
+            "throughput: no pellet left the machine during the averaging window {:.3}–{:.3} s; run longer (the screw fills in a few seconds)",
+            window[0], window[1]
+        ));
+        None
+    };
+    let spectrum_peak_hz = if discharged { dominant_frequency(&rates, scenario.output.interval) } else { None };
+    if discharged && spectrum_peak_hz.is_none() {
+        warnings.push("throughput spectrum: fewer than 4 rate samples in the window".into());
+    }
+    let friction = |name: &str| -> Option<f64> {
+        let wall = scenario.walls.iter().find(|w| w.name == name)?;
+        let feed = scenario.feeders.first().map(|f| f.material).or(scenario.groups.first().map(|g| g.material))?;
+        scenario
+            .laws
+            .iter()
+            .find(|l| l.materials == [feed, wall.material] || l.materials == [wall.material, feed])
+            .map(|l| l.law.tangential.friction())
+    };
+    let barrel_name = if ex.periodic_leads.is_some() { "barrel" } else { "housing" };
+    let pellet_density = scenario
+        .feeders
+        .first()
+        .map(|f| f.density)
+        .or(scenario.groups.first().map(|g| scenario.materials[g.material as usize].density));
+    let plug = match (friction(barrel_name), friction("screw"), pellet_density) {
+        (Some(fb), Some(fs), Some(rho)) => darnell_mol(&PlugFlowInput {
+            barrel_diameter: ex.barrel_diameter,
+            channel_depth: ex.channel_depth,
+            lead: ex.lead,
+            flight_width: ex.flight_width,
+            starts: ex.starts,
+            barrel_friction: fb,
+            screw_friction: fs,
+            bulk_density: 0.55 * rho,
+            speed: ex.screw_rpm / 60.0,
+        }),
+        _ => None,
+    };
+    if plug.is_none() {
+        warnings.push("darnell_mol_kg_per_h: the plug-flow model predicts no conveying for these frictions".into());
+    }
+    (
+        Some(ScrewFigures { rpm: ex.screw_rpm, frequency_hz: ex.screw_rpm / 60.0, torque_n_m: torque, power_w: power }),
+        Some(Throughput {
+            kg_per_h,
+            steady_window_s: window,
+            spectrum_peak_hz,
+            darnell_mol_kg_per_h: plug.map(|p| p.throughput * 3600.0),
+            solid_nut_kg_per_h: plug.map(|p| p.solid_nut * 3600.0),
+        }),
+        warnings,
     )
 }
 
@@ -362,6 +499,7 @@ fn drive(
     let total_wall = driver.wall_time + wall_time;
 
     let removed: u64 = sim.counts.removed.iter().sum();
+    let (screw, throughput, figure_warnings) = extruder_figures(scenario, &driver.stats, sim.time);
     let summary = Summary {
         version: env!("CARGO_PKG_VERSION").to_string(),
         scenario: scenario.name.clone(),
@@ -393,8 +531,10 @@ fn drive(
             + sim.particles.translational_kinetic_energy()
             + sim.particles.rotational_kinetic_energy(),
         stages_s: sim.timers,
-        warnings: scenario.warnings.clone(),
+        warnings: [scenario.warnings.clone(), figure_warnings].concat(),
         resumed,
+        screw,
+        throughput,
     };
     let summary_path = out.join("summary.json");
     let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");
@@ -404,4 +544,59 @@ fn drive(
     write_atomic(&manifest_path, &serde_json::to_vec_pretty(&manifest).expect("manifest serialises"))
         .map_err(io_err(&manifest_path))?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::drive_torque;
+    use screwdem::DVec3;
+    use screwdem::contact::{ContactLaw, LawTable, NormalModel, TangentialModel, Unloading};
+    use screwdem::domain::Domain;
+    use screwdem::particles::{NewParticle, Particles};
+    use screwdem::simulation::{Settings, Simulation};
+    use screwdem::walls::{Revolution, Rotation, Side, Wall};
+
+    /// A frozen pellet pressed into a drum that turns at Ω: once sliding, the drum drags it
+    /// with μ·N, so the drive must supply torque μ·N·(R + α/2) (the contact point lies at
+    /// mid-overlap, between the drum surface and the pellet surface sunk α beyond it), for
+    /// either sense of rotation.
+    #[test]
+    fn drive_torque_is_friction_times_lever() {
+        for rate in [3.0, -3.0] {
+            let (radius, pellet, overlap, k1, mu) = (0.05, 1.5e-3, 1e-4, 375.0, 0.3);
+            let drum = Revolution::cylinder(DVec3::ZERO, DVec3::Z, radius, -0.01, 0.01, Side::Inside).unwrap();
+            let mut wall = Wall::fixed("drum", Box::new(drum), 0);
+            wall.rotation = Some(Rotation { origin: DVec3::ZERO, axis: DVec3::Z, rate });
+            let mut laws = LawTable::new(1);
+            laws.set(
+                0,
+                0,
+                ContactLaw {
+                    normal: NormalModel::WaltonBraun { k1, unloading: Unloading::Constant { k2: 4.0 * k1 } },
+                    tangential: TangentialModel::Walton { kt0: 250.0, friction: mu },
+                },
+            );
+            let mut particles = Particles::default();
+            particles.push(NewParticle {
+                position: DVec3::new(radius - pellet + overlap, 0.0, 0.0),
+                velocity: DVec3::ZERO,
+                angular_velocity: DVec3::ZERO,
+                radius: pellet,
+                density: 945.0,
+                material: 0,
+                temperature: 300.0,
+                tracer: 0,
+                frozen: true,
+            });
+            let settings =
+                Settings { dt: 1e-5, gravity: DVec3::ZERO, skin: 1e-3, domain: Domain::default(), resort_every: 0 };
+            let mut sim = Simulation::new(settings, laws, vec![wall], Vec::new(), particles, 1).unwrap();
+            for _ in 0..200 {
+                sim.step().unwrap();
+            }
+            let expected = mu * k1 * overlap * (radius + 0.5 * overlap);
+            let got = drive_torque(&sim);
+            assert!((got / expected - 1.0).abs() < 1e-9, "rate {rate}: {got} vs {expected}");
+        }
+    }
 }

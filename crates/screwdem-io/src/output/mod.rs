@@ -44,6 +44,11 @@ impl CsvTable {
         self.rows.push(row);
     }
 
+    /// The rows.
+    pub fn rows(&self) -> &[Vec<f64>] {
+        &self.rows
+    }
+
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.rows.len()

@@ -32,6 +32,8 @@ pub struct ExtruderInfo {
     pub starts: u32,
     /// Helix angle at the barrel φ_b (rad), tan φ_b = L_s/(π D).
     pub helix_angle_barrel: f64,
+    /// Flight width e normal to the flank at the barrel (m).
+    pub flight_width: f64,
     /// Axial flight width b = e / cos φ_b (m).
     pub axial_flight_width: f64,
     /// Channel width normal to the flight at the barrel, W_b = (L_s/p)·cos φ_b − e (m).
@@ -403,6 +405,7 @@ pub(super) fn extruder(
         lead,
         starts,
         helix_angle_barrel: helix_b,
+        flight_width: e,
         axial_flight_width: b,
         channel_width,
         screw_rpm: rpm,
