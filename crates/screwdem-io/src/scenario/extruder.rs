@@ -125,7 +125,7 @@ pub(super) fn extruder(
             &op_path.key("exit"),
             format!(
                 "got \"{exit}\"; valid: \"open\" (free discharge) or \"restricted\" (torpedo){}",
-                super::did_you_mean(&exit, ["open", "restricted"])
+                super::messages::did_you_mean(&exit, ["open", "restricted"])
             ),
         ));
     }

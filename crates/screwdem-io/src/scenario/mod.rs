@@ -2,14 +2,18 @@
 
 mod error;
 mod extruder;
+mod laws;
+mod messages;
 mod overrides;
 pub mod raw;
 mod resolve;
+mod walls;
 
 pub use error::{KeyPath, ScenarioError, Seg};
 pub use extruder::ExtruderInfo;
+pub use messages::did_you_mean;
 pub use overrides::apply_overrides;
 pub use resolve::{
     CELSIUS_TO_KELVIN, ContactTiming, Material, NamedLaw, OutputSpec, ParticleGroup, Placement, Scenario, WallShape,
-    WallSpec, did_you_mean,
+    WallSpec,
 };

@@ -3,20 +3,21 @@
 
 use super::error::{KeyPath, ScenarioError, span_of};
 use super::extruder::{ExtruderInfo, extruder};
+use super::laws::contact_law;
+use super::messages::{did_you_mean, improve_serde_message, key_at};
 use super::raw::*;
+use super::walls::wall;
 use rand::seq::SliceRandom;
 use screwdem::DVec3;
 use screwdem::contact::heat::{ContactRadius, HeatModel, Thermal};
-use screwdem::contact::{
-    ContactLaw, LawTable, NormalModel, SpringDamping, SpringStiffness, TangentialModel, Unloading, damping_beta,
-};
+use screwdem::contact::{ContactLaw, LawTable, NormalModel, TangentialModel};
 use screwdem::domain::Domain;
 use screwdem::feeder::Feeder;
 use screwdem::insert::{Obstacles, SizeDistribution, cubic_lattice, pour};
 use screwdem::particles::{MaterialId, NewParticle, Particles, sphere_mass};
 use screwdem::region::Region;
 use screwdem::simulation::{Settings, Simulation, Sink};
-use screwdem::walls::{Housing, Plane, Polygon, Revolution, Rotation, Screw, Side, Wall, WallGeometry};
+use screwdem::walls::{Housing, Plane, Polygon, Revolution, Rotation, Screw, Wall, WallGeometry};
 use std::f64::consts::PI;
 
 /// Most particles one group may create.
@@ -211,7 +212,7 @@ impl Ctx<'_> {
         if v >= 0.0 && v.is_finite() { Ok(v) } else { Err(self.err(path, format!("got {v}; {what} must be ≥ 0"))) }
     }
 
-    fn finite3(&self, path: &KeyPath, v: Vec3) -> Result<DVec3, ScenarioError> {
+    pub(super) fn finite3(&self, path: &KeyPath, v: Vec3) -> Result<DVec3, ScenarioError> {
         let d = DVec3::from_array(v.0);
         if d.is_finite() {
             Ok(d)
@@ -220,7 +221,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn direction(&self, path: &KeyPath, v: Vec3) -> Result<DVec3, ScenarioError> {
+    pub(super) fn direction(&self, path: &KeyPath, v: Vec3) -> Result<DVec3, ScenarioError> {
         let d = self.finite3(path, v)?;
         if d.length() > 0.0 {
             Ok(d.normalize())
@@ -229,39 +230,13 @@ impl Ctx<'_> {
         }
     }
 
-    fn restitution(&self, path: &KeyPath, e: f64) -> Result<f64, ScenarioError> {
+    pub(super) fn restitution(&self, path: &KeyPath, e: f64) -> Result<f64, ScenarioError> {
         if e > 0.0 && e <= 1.0 {
             Ok(e)
         } else {
             Err(self.err(path, format!("got {e}; a coefficient of restitution must satisfy 0 < e ≤ 1")))
         }
     }
-}
-
-/// Edit distance, for "did you mean" hints.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(row[j + 1] + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
-/// " (did you mean `x`?)" when some candidate is close to `word`.
-pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
-    candidates
-        .into_iter()
-        .map(|c| (edit_distance(word, c), c))
-        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
-        .min()
-        .map_or(String::new(), |(_, c)| format!(" (did you mean `{c}`?)"))
 }
 
 fn region(ctx: &Ctx, path: &KeyPath, raw: &RawRegion) -> Result<Region, ScenarioError> {
@@ -296,20 +271,6 @@ fn region(ctx: &Ctx, path: &KeyPath, raw: &RawRegion) -> Result<Region, Scenario
         _ => Err(ctx.err(
             path,
             "give exactly one of `box = { min, max }` or `cylinder = { center, axis, radius, start, end }`",
-        )),
-    }
-}
-
-fn side(ctx: &Ctx, path: &KeyPath, s: &str) -> Result<Side, ScenarioError> {
-    match s {
-        "inside" => Ok(Side::Inside),
-        "outside" => Ok(Side::Outside),
-        other => Err(ctx.err(
-            path,
-            format!(
-                "got \"{other}\"; valid: \"inside\" (particles toward the axis) or \"outside\"{}",
-                did_you_mean(other, ["inside", "outside"])
-            ),
         )),
     }
 }
@@ -482,135 +443,6 @@ fn region_bounds(region: &Region) -> (DVec3, DVec3) {
             let (a, b) = (center + start * axis, center + end * axis);
             (a.min(b) - DVec3::splat(radius), a.max(b) + DVec3::splat(radius))
         }
-    }
-}
-
-/// Rewords serde's messages for people who write files, not Rust.
-fn improve_serde_message(message: &str) -> String {
-    if let Some(rest) = message.strip_prefix("unknown field `")
-        && let Some((field, expected)) = rest.split_once("`, expected ")
-    {
-        let candidates: Vec<&str> =
-            expected.split('`').filter(|s| !s.trim().is_empty() && !s.contains(',') && !s.contains(" or ")).collect();
-        let hint = did_you_mean(field, candidates.iter().copied());
-        return format!("unknown key `{field}`{hint}; valid keys here: {}", expected.replace("one of ", ""));
-    }
-    if let Some(rest) = message.strip_prefix("unknown variant `")
-        && let Some((variant, expected)) = rest.split_once("`, expected ")
-    {
-        let candidates: Vec<&str> =
-            expected.split('`').filter(|s| !s.trim().is_empty() && !s.contains(',') && !s.contains(" or ")).collect();
-        let hint = did_you_mean(variant, candidates.iter().copied());
-        return format!("unknown model `{variant}`{hint}; valid: {}", expected.replace("one of ", ""));
-    }
-    let mut m = message.to_string();
-    // "expected struct RawPlane" names a Rust type: say what to write instead.
-    while let Some(k) = m.find("expected struct Raw") {
-        let end = m[k + 16..].find(|c: char| !c.is_alphanumeric()).map_or(m.len(), |e| k + 16 + e);
-        m.replace_range(k..end, "expected a table { ... } (see docs/scenario.md)");
-    }
-    for (rust, plain) in [
-        ("expected usize", "expected a whole number ≥ 0"),
-        ("expected u64", "expected a whole number ≥ 0"),
-        ("expected u32", "expected a whole number ≥ 0"),
-        ("expected i64", "expected a whole number"),
-        ("expected f64", "expected a number"),
-        ("expected a boolean", "expected true or false"),
-    ] {
-        m = m.replace(rust, plain);
-    }
-    m
-}
-
-/// The dotted key (with array indices) of the innermost key or value of the document that
-/// contains byte `span.start`; a "missing field" message adds the missing key to it.
-fn key_at(text: &str, span: Option<std::ops::Range<usize>>, message: &str) -> String {
-    let missing = message.strip_prefix("missing field `").and_then(|r| r.split('`').next()).map(str::to_string);
-    let Some(span) = span else { return "(file)".into() };
-    let Ok(doc) = toml_edit::Document::parse(text.to_string()) else {
-        // Not TOML at all (a syntax error): name the key on the error's line.
-        return key_on_line(text, span.start);
-    };
-    let mut best = None;
-    innermost(doc.as_item(), &KeyPath::root(), span.start, &mut best);
-    let mut path = best.unwrap_or_default();
-    if let Some(m) = missing {
-        path = path.key(&m);
-    }
-    if path.0.is_empty() { "(file)".into() } else { path.to_string() }
-}
-
-/// For text that does not parse: `table.key` from the nearest header above `offset` and the key
-/// written on its line.
-fn key_on_line(text: &str, offset: usize) -> String {
-    let start = offset.min(text.len());
-    let line_start = text[..start].rfind('\n').map_or(0, |k| k + 1);
-    let line_end = text[start..].find('\n').map_or(text.len(), |k| start + k);
-    let line = text[line_start..line_end].trim();
-    let header =
-        |l: &str| l.split('#').next().unwrap_or("").trim().trim_matches(|c| c == '[' || c == ']').trim().to_string();
-    let table = text[..line_start].lines().rev().map(str::trim).find(|l| l.starts_with('[')).map(header);
-    if line.starts_with('[') {
-        return header(line);
-    }
-    let key = line.split('=').next().unwrap_or("").trim().to_string();
-    match (table, key.is_empty()) {
-        (Some(t), false) => format!("{t}.{key}"),
-        (Some(t), true) => t,
-        (None, false) => key,
-        (None, true) => "(file)".into(),
-    }
-}
-
-/// Records in `best` the deepest path whose key or value span contains `offset`.
-fn innermost(item: &toml_edit::Item, path: &KeyPath, offset: usize, best: &mut Option<KeyPath>) {
-    let contains =
-        |r: Option<std::ops::Range<usize>>| r.is_some_and(|r| r.start <= offset && offset < r.end.max(r.start + 1));
-    match item {
-        toml_edit::Item::Table(t) => {
-            if contains(t.span()) {
-                *best = Some(path.clone());
-            }
-            for (k, v) in t.iter() {
-                let child = path.key(k);
-                if contains(t.key(k).and_then(|key| key.span())) {
-                    *best = Some(child.clone());
-                }
-                innermost(v, &child, offset, best);
-            }
-        }
-        toml_edit::Item::ArrayOfTables(a) => {
-            for (n, t) in a.iter().enumerate() {
-                innermost(&toml_edit::Item::Table(t.clone()), &path.index(n), offset, best);
-            }
-        }
-        toml_edit::Item::Value(v) => innermost_value(v, path, offset, best),
-        toml_edit::Item::None => {}
-    }
-}
-
-fn innermost_value(v: &toml_edit::Value, path: &KeyPath, offset: usize, best: &mut Option<KeyPath>) {
-    let contains =
-        |r: Option<std::ops::Range<usize>>| r.is_some_and(|r| r.start <= offset && offset < r.end.max(r.start + 1));
-    if contains(v.span()) {
-        *best = Some(path.clone());
-    }
-    match v {
-        toml_edit::Value::InlineTable(t) => {
-            for (k, child) in t.iter() {
-                let p = path.key(k);
-                if contains(t.key(k).and_then(|key| key.span())) {
-                    *best = Some(p.clone());
-                }
-                innermost_value(child, &p, offset, best);
-            }
-        }
-        toml_edit::Value::Array(a) => {
-            for (n, child) in a.iter().enumerate() {
-                innermost_value(child, &path.index(n), offset, best);
-            }
-        }
-        _ => {}
     }
 }
 
@@ -1218,216 +1050,4 @@ pub(super) fn size_distribution(ctx: &Ctx, p: &KeyPath, s: &RawSize) -> Result<S
             SizeDistribution::Discrete { radii: radii.clone(), fractions: fractions.clone() }
         }
     })
-}
-
-fn wall(
-    ctx: &Ctx,
-    p: &KeyPath,
-    w: &RawWall,
-    material_id: &dyn Fn(&KeyPath, &str) -> Result<MaterialId, ScenarioError>,
-) -> Result<WallSpec, ScenarioError> {
-    let material = material_id(&p.key("material"), &w.material)?;
-    let given =
-        [w.plane.is_some(), w.polygon.is_some(), w.cylinder.is_some(), w.cone.is_some()].iter().filter(|&&b| b).count();
-    if given != 1 {
-        return Err(ctx.err(
-            p,
-            format!(
-                "wall `{}` gives {given} shapes; give exactly one of `plane`, `polygon`, `cylinder`, `cone`",
-                w.name
-            ),
-        ));
-    }
-    let shape = if let Some(pl) = &w.plane {
-        let q = p.key("plane");
-        WallShape::Plane(Plane::new(
-            ctx.finite3(&q.key("point"), pl.point)?,
-            ctx.direction(&q.key("normal"), pl.normal)?,
-        ))
-    } else if let Some(pg) = &w.polygon {
-        let q = p.key("polygon");
-        let vertices: Vec<DVec3> = pg
-            .vertices
-            .iter()
-            .enumerate()
-            .map(|(k, v)| ctx.finite3(&q.key("vertices").index(k), *v))
-            .collect::<Result<_, _>>()?;
-        WallShape::Polygon(Polygon::new(&vertices).map_err(|e| ctx.err(&q.key("vertices"), e.to_string()))?)
-    } else if let Some(c) = &w.cylinder {
-        let q = p.key("cylinder");
-        let radius = ctx.positive(&q.key("radius"), c.radius, "m")?;
-        let side = side(ctx, &q.key("side"), &c.side)?;
-        let r = Revolution::cylinder(
-            ctx.finite3(&q.key("center"), c.center)?,
-            ctx.direction(&q.key("axis"), c.axis)?,
-            radius,
-            c.start,
-            c.end,
-            side,
-        )
-        .map_err(|e| ctx.err(&q.key("end"), e.to_string()))?;
-        WallShape::Revolution(r)
-    } else {
-        let c = w.cone.as_ref().expect("exactly one shape checked above");
-        let q = p.key("cone");
-        ctx.non_negative(&q.key("radius_start"), c.radius_start, "a radius")?;
-        ctx.non_negative(&q.key("radius_end"), c.radius_end, "a radius")?;
-        let side = side(ctx, &q.key("side"), &c.side)?;
-        let r = Revolution::frustum(
-            ctx.finite3(&q.key("center"), c.center)?,
-            ctx.direction(&q.key("axis"), c.axis)?,
-            c.start,
-            c.radius_start,
-            c.end,
-            c.radius_end,
-            side,
-        )
-        .map_err(|e| ctx.err(&q.key("end"), e.to_string()))?;
-        WallShape::Revolution(r)
-    };
-    let rotation = match &w.rotation {
-        None => None,
-        Some(r) => {
-            let q = p.key("rotation");
-            let rate = match (r.rpm, r.rate) {
-                (Some(rpm), None) if rpm.is_finite() => rpm * 2.0 * PI / 60.0,
-                (None, Some(rate)) if rate.is_finite() => rate,
-                _ => return Err(ctx.err(&q, "give exactly one finite `rpm` (rev/min) or `rate` (rad/s)")),
-            };
-            Some(Rotation {
-                origin: ctx.finite3(&q.key("origin"), r.origin)?,
-                axis: ctx.direction(&q.key("axis"), r.axis)?,
-                rate,
-            })
-        }
-    };
-    let temperature = match w.temperature {
-        Some(t) if t > -CELSIUS_TO_KELVIN && t.is_finite() => Some(t + CELSIUS_TO_KELVIN),
-        Some(t) => {
-            return Err(ctx.err(&p.key("temperature"), format!("got {t} °C; must be above absolute zero (−273.15 °C)")));
-        }
-        None => None,
-    };
-    let active_from = w.active_from.unwrap_or(f64::NEG_INFINITY);
-    let active_until = w.active_until.unwrap_or(f64::INFINITY);
-    if !(active_from < active_until) {
-        return Err(ctx.err(
-            &p.key("active_until"),
-            format!("got active_until {active_until} s ≤ active_from {active_from} s; the wall would never act"),
-        ));
-    }
-    let spec = WallSpec { name: w.name.clone(), material, shape, rotation, temperature, active_from, active_until };
-    if spec.build().sweep_speed().is_none() {
-        return Err(ctx.err(
-            &p.key("rotation"),
-            "an infinite plane may only rotate about its own normal; use a polygon for a turning flat wall",
-        ));
-    }
-    Ok(spec)
-}
-
-fn contact_law(
-    ctx: &Ctx,
-    p: &KeyPath,
-    c: &RawContact,
-    a: &Material,
-    b: &Material,
-) -> Result<ContactLaw, ScenarioError> {
-    let np = p.key("normal");
-    let need = |m: &Material, what: &str, v: Option<f64>| -> Result<f64, ScenarioError> {
-        v.ok_or_else(|| {
-            ctx.err(
-                &np.key("model"),
-                format!("this model needs `{what}` on material `{}`; add it to its [[material]] table", m.name),
-            )
-        })
-    };
-    let (normal, k1, kn_linear, beta_normal) = match &c.normal {
-        RawNormal::WaltonBraun { k1, restitution, k2, s } => {
-            let k1 = ctx.positive(&np.key("k1"), *k1, "N/m")?;
-            let unloading = match (restitution, k2, s) {
-                (Some(e), None, None) => {
-                    let e = ctx.restitution(&np.key("restitution"), *e)?;
-                    Unloading::Constant { k2: k1 / (e * e) }
-                }
-                (None, Some(k2), None) => {
-                    if !(*k2 >= k1 && k2.is_finite()) {
-                        return Err(ctx.err(&np.key("k2"), format!("got {k2} N/m; the unloading stiffness must be ≥ k1 = {k1} N/m")));
-                    }
-                    Unloading::Constant { k2: *k2 }
-                }
-                (None, None, Some(s)) => Unloading::ForceDependent { s: ctx.non_negative(&np.key("s"), *s, "S (1/m)")? },
-                _ => return Err(ctx.err(&np, "give exactly one of `restitution` (0 < e ≤ 1, K2 = K1/e²), `k2` (N/m, ≥ k1) or `s` (1/m, K2 = K1 + S·F_max)")),
-            };
-            (NormalModel::WaltonBraun { k1, unloading }, Some(k1), None, 0.0)
-        }
-        RawNormal::Hertz { restitution } => {
-            let (ea, na) = (need(a, "youngs_modulus", a.youngs_modulus)?, need(a, "poisson_ratio", a.poisson_ratio)?);
-            let (eb, nb) = (need(b, "youngs_modulus", b.youngs_modulus)?, need(b, "poisson_ratio", b.poisson_ratio)?);
-            let e_star = 1.0 / ((1.0 - na * na) / ea + (1.0 - nb * nb) / eb);
-            let e = ctx.restitution(&np.key("restitution"), restitution.unwrap_or(1.0))?;
-            let beta = damping_beta(e);
-            (NormalModel::Hertz { effective_modulus: e_star, beta }, None, None, beta)
-        }
-        RawNormal::Linear { kn, damping } => {
-            let kn = ctx.positive(&np.key("kn"), *kn, "N/m")?;
-            let damping = ctx.non_negative(&np.key("damping"), damping.unwrap_or(0.0), "γ_n (1/s)")?;
-            (NormalModel::Linear { kn, damping }, None, Some((kn, damping)), 0.0)
-        }
-    };
-    let tp = p.key("tangential");
-    let tangential = match &c.tangential {
-        None | Some(RawTangential::None {}) => TangentialModel::None,
-        Some(RawTangential::Walton { friction, kt0 }) => {
-            let friction = ctx.non_negative(&tp.key("friction"), *friction, "friction")?;
-            let kt0 = match kt0 {
-                Some(k) => ctx.positive(&tp.key("kt0"), *k, "N/m")?,
-                None => {
-                    let k = k1.or(kn_linear.map(|x| x.0)).ok_or_else(|| {
-                        ctx.err(
-                            &tp,
-                            "give `kt0` (N/m): the default 2(1−ν)/(2−ν)·K1 needs a Walton–Braun or linear normal model",
-                        )
-                    })?;
-                    let nu = match (a.poisson_ratio, b.poisson_ratio) {
-                        (Some(x), Some(y)) => 0.5 * (x + y),
-                        (Some(x), None) | (None, Some(x)) => x,
-                        (None, None) => return Err(ctx.err(&tp, format!("give `kt0` (N/m), or `poisson_ratio` on material `{}` for the default kt0 = 2(1−ν)/(2−ν)·K1", a.name))),
-                    };
-                    k * 2.0 * (1.0 - nu) / (2.0 - nu)
-                }
-            };
-            TangentialModel::Walton { kt0, friction }
-        }
-        Some(RawTangential::History { friction, kt, damping }) => {
-            let friction = ctx.non_negative(&tp.key("friction"), *friction, "friction")?;
-            let kt = match kt {
-                Some(k) => ctx.positive(&tp.key("kt"), *k, "N/m")?,
-                None => kn_linear.map(|x| 2.0 / 7.0 * x.0).or(k1.map(|k| 2.0 / 7.0 * k)).ok_or_else(|| {
-                    ctx.err(&tp, "give `kt` (N/m): the default 2/7·kn needs a linear or Walton–Braun normal model")
-                })?,
-            };
-            let gamma = match damping {
-                Some(g) => ctx.non_negative(&tp.key("damping"), *g, "γ_t (1/s)")?,
-                None => kn_linear.map_or(0.0, |x| 0.5 * x.1),
-            };
-            TangentialModel::History {
-                stiffness: SpringStiffness::Constant { kt },
-                damping: SpringDamping::Mass { gamma },
-                friction,
-            }
-        }
-        Some(RawTangential::Mindlin { friction }) => {
-            let friction = ctx.non_negative(&tp.key("friction"), *friction, "friction")?;
-            let (ea, na) = (need(a, "youngs_modulus", a.youngs_modulus)?, need(a, "poisson_ratio", a.poisson_ratio)?);
-            let (eb, nb) = (need(b, "youngs_modulus", b.youngs_modulus)?, need(b, "poisson_ratio", b.poisson_ratio)?);
-            let g_star = 1.0 / (2.0 * (2.0 - na) * (1.0 + na) / ea + 2.0 * (2.0 - nb) * (1.0 + nb) / eb);
-            TangentialModel::History {
-                stiffness: SpringStiffness::Mindlin { effective_shear_modulus: g_star },
-                damping: SpringDamping::Restitution { beta: beta_normal },
-                friction,
-            }
-        }
-    };
-    Ok(ContactLaw { normal, tangential })
 }
