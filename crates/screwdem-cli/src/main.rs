@@ -391,7 +391,8 @@ fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::pa
         Err(
             e @ RunError::Checkpoint(
                 screwdem_io::checkpoint::CheckpointError::None(_)
-                | screwdem_io::checkpoint::CheckpointError::AllCorrupt { .. },
+                | screwdem_io::checkpoint::CheckpointError::AllCorrupt { .. }
+                | screwdem_io::checkpoint::CheckpointError::Version { .. },
             ),
         ) => {
             eprintln!("error: {e}");

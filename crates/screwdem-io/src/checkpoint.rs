@@ -1,7 +1,7 @@
 //! Checkpoints: the whole state of a run, written atomically with a checksum; the last two are
 //! kept, and a corrupt or truncated one falls back to the previous.
 //!
-//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT1`, the payload length (u64), the
+//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT2` (format 2), the payload length (u64), the
 //! payload's CRC-32 (u32), then the payload: a [`Checkpoint`] in postcard encoding.
 
 use crate::output::{CsvTable, write_atomic};
@@ -9,7 +9,8 @@ use screwdem::simulation::Snapshot;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8; 12] = b"SCRWDEMCKPT1";
+/// Magic bytes; the last one is the format number, raised whenever the payload's layout changes.
+const MAGIC: &[u8; 12] = b"SCRWDEMCKPT2";
 /// How many checkpoints are kept.
 pub const KEEP: usize = 2;
 /// Folder of the checkpoints inside a run's output folder.
@@ -32,6 +33,8 @@ pub struct DriverState {
 /// Everything needed to continue a run exactly.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
+    /// Version of the program that wrote it; a checkpoint resumes only with the same version.
+    pub version: String,
     /// Scenario name given by the user and the text as run (after overrides).
     pub scenario_file: String,
     pub scenario_text: String,
@@ -49,6 +52,10 @@ pub enum CheckpointError {
     None(PathBuf),
     #[error("no usable checkpoint in {dir}: {reasons}")]
     AllCorrupt { dir: PathBuf, reasons: String },
+    #[error(
+        "checkpoint {path} was written by screwdem {found}; this is screwdem {expected}: resume it with that version, or start the run again"
+    )]
+    Version { path: PathBuf, found: String, expected: String },
     #[error("cannot write checkpoint {path}: {source}")]
     Write { path: PathBuf, source: std::io::Error },
 }
@@ -63,9 +70,17 @@ fn encode(c: &Checkpoint) -> Vec<u8> {
     out
 }
 
+/// Reads a checkpoint file's payload. A payload from another program version may not decode:
+/// that is reported as unusable.
 fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
-    if bytes.len() < 24 || &bytes[..12] != MAGIC {
+    if bytes.len() < 24 || &bytes[..11] != &MAGIC[..11] {
         return Err("not a screwdem checkpoint (bad header)".into());
+    }
+    if bytes[11] != MAGIC[11] {
+        return Err(format!(
+            "written in checkpoint format {} by another screwdem version; this one reads format {}",
+            bytes[11] as char, MAGIC[11] as char
+        ));
     }
     let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes")) as usize;
     let crc = u32::from_le_bytes(bytes[20..24].try_into().expect("4 bytes"));
@@ -114,6 +129,13 @@ pub fn load_latest(run_dir: &Path) -> Result<(Checkpoint, PathBuf, Vec<String>),
     let mut notes = Vec::new();
     for f in files {
         match std::fs::read(&f).map_err(|e| e.to_string()).and_then(|b| decode(&b)) {
+            Ok(c) if c.version != env!("CARGO_PKG_VERSION") => {
+                return Err(CheckpointError::Version {
+                    path: f,
+                    found: c.version,
+                    expected: env!("CARGO_PKG_VERSION").into(),
+                });
+            }
             Ok(c) => return Ok((c, f, notes)),
             Err(why) => notes.push(format!("checkpoint {} is unusable ({why}); trying the previous one", f.display())),
         }

@@ -427,6 +427,7 @@ fn drive(
         Ok(checkpoint::write(
             out,
             &Checkpoint {
+                version: env!("CARGO_PKG_VERSION").to_string(),
                 scenario_file: scenario.file.clone(),
                 scenario_text: scenario.source_text.clone(),
                 duration,
