@@ -73,7 +73,7 @@ fn encode(c: &Checkpoint) -> Vec<u8> {
 /// Reads a checkpoint file's payload. A payload from another program version may not decode:
 /// that is reported as unusable.
 fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
-    if bytes.len() < 24 || &bytes[..11] != &MAGIC[..11] {
+    if bytes.len() < 24 || bytes[..11] != MAGIC[..11] {
         return Err("not a screwdem checkpoint (bad header)".into());
     }
     if bytes[11] != MAGIC[11] {
