@@ -221,3 +221,36 @@ fn corrupt_checkpoint_falls_back_to_previous() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("no usable checkpoint"), "{}", stderr(&o));
 }
+
+/// The periodic screw section (turning screw, barrel, pre-filled channel, heat on) gives
+/// bit-identical outputs with 1 and 2 threads, positions and temperatures included.
+#[test]
+fn screw_section_does_not_depend_on_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenarios().join("screw-section.toml");
+    let mut outputs = Vec::new();
+    for threads in ["1", "2"] {
+        let out_dir = dir.path().join(format!("t{threads}"));
+        let o = screwdem(&[
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            threads,
+            "--set",
+            "time.duration=0.04",
+            "--set",
+            "output.interval=0.005",
+            "--set",
+            "output.vtk={ interval = 0.04 }",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        outputs.push((
+            std::fs::read(out_dir.join("stats.csv")).unwrap(),
+            std::fs::read(out_dir.join("vtk/particles_00001.vtp")).unwrap(),
+        ));
+    }
+    assert!(outputs[0] == outputs[1], "outputs differ between 1 and 2 threads");
+}
