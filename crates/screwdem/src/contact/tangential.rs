@@ -197,19 +197,21 @@ fn walton_spring(kt0: f64, friction: f64, normal_force: f64, slip: DVec3, h: &mu
     spring
 }
 
-/// ∛x for x ∈ [0, 1], to full double precision: a bit-level first guess refined by Newton
-/// steps y ← y − (y³ − x)/(3y²). Several times faster than `f64::cbrt`'s portable fallback,
+/// ∛x for x ∈ [0, 1], to full double precision: a bit-level first guess refined by three
+/// Halley steps. Several times faster than `f64::cbrt`'s portable fallback,
 /// which dominated the Walton kernel.
 #[inline]
 pub fn cube_root_unit(x: f64) -> f64 {
     if x <= 0.0 {
         return 0.0;
     }
-    // Dividing the exponent by three gives a guess within a few per cent.
+    // Dividing the exponent by three gives a guess within a few per cent; Halley's steps
+    // y ← y·(y³ + 2x)/(2y³ + x) triple the correct digits each (3e-2 → 3e-5 → 3e-14 → ulp).
     let bits = x.to_bits();
     let mut y = f64::from_bits(bits / 3 + 0x2A9F_7893_782D_A1CE);
-    for _ in 0..4 {
-        y -= (y * y * y - x) / (3.0 * y * y);
+    for _ in 0..3 {
+        let y3 = y * y * y;
+        y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
     }
     y
 }
