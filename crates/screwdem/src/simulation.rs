@@ -137,7 +137,6 @@ struct Workspace {
     sweep_speed: f64,
     rebuilds_since_sort: u32,
     wall_loads: Vec<WallLoad>,
-    last_max_displacement: f64,
     /// Histories restored from a snapshot taken while a rebuild was due; the next rebuild
     /// carries them over instead of the (empty) lists'.
     carried: Option<(Vec<SavedPair>, Vec<SavedWallContact>)>,
@@ -282,11 +281,6 @@ impl Simulation {
     /// Number of touching pairs and touching particle–wall feature contacts at the last step.
     pub fn contact_counts(&self) -> (usize, usize) {
         (self.pairs.touching_count(), self.wall_contacts.touching_count())
-    }
-
-    /// Number of candidate pairs in the neighbour list.
-    pub fn candidate_pairs(&self) -> usize {
-        self.pairs.i.len()
     }
 
     /// Histories of all touching pairs, keyed by particle ids (part of the saved state).
@@ -470,7 +464,6 @@ impl Simulation {
             return Ok(());
         }
         let max_disp = max_disp_sq.sqrt();
-        self.ws.last_max_displacement = max_disp;
         let sweep = self.ws.sweep_speed * (self.time - self.ws.built_at);
         if 2.0 * max_disp > self.settings.skin || max_disp + sweep > self.settings.skin {
             self.ws.needs_rebuild = true;

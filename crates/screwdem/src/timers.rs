@@ -1,7 +1,7 @@
 //! Per-stage wall-clock timers of the time step.
 
 use serde::{Deserialize, Serialize};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// The named stages of one time step, in execution order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,12 +38,5 @@ impl StageTimers {
             Stage::Bookkeeping => &mut self.bookkeeping,
         } += dt;
         now
-    }
-
-    /// Total time over all stages.
-    pub fn total(&self) -> Duration {
-        Duration::from_secs_f64(
-            self.neighbours + self.pair_forces + self.wall_forces + self.integrate + self.bookkeeping,
-        )
     }
 }
