@@ -28,6 +28,9 @@ pub struct DriverState {
     pub wall_time: f64,
     /// Start of the run (seconds since the Unix epoch).
     pub started_unix: u64,
+    /// Coordination samples of extruder runs, one per stats row: (time, histogram of
+    /// pellet–pellet contacts, histogram of all contacts) over the monitored section.
+    pub coordination: Vec<(f64, Vec<u32>, Vec<u32>)>,
 }
 
 /// Everything needed to continue a run exactly.

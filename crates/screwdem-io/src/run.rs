@@ -104,6 +104,8 @@ pub struct Summary {
     pub screw: Option<ScrewFigures>,
     /// Discharge through the sinks (extruder runs; `null` otherwise).
     pub throughput: Option<Throughput>,
+    /// Contacts per pellet in the monitored section over the steady window (extruder runs).
+    pub coordination: Option<Coordination>,
 }
 
 /// Mean and standard deviation over the steady window; `null` when not measurable.
@@ -236,6 +238,83 @@ fn vtk_frame(sim: &Simulation) -> Vec<u8> {
     )
 }
 
+/// Axial range of the coordination section, s/D: the fully developed part of the conveying
+/// zone, clear of the feed opening and the exit (a periodic section uses all its pellets).
+pub const COORDINATION_SECTION_S_D: [f64; 2] = [2.0, 4.0];
+
+/// Highest contact count binned separately (more fall into the last bin).
+const COORDINATION_BINS: usize = 16;
+
+/// The monitored section [s0, s1] in D of an extruder scenario.
+fn coordination_section(scenario: &Scenario) -> Option<[f64; 2]> {
+    let ex = scenario.extruder.as_ref()?;
+    Some(match ex.periodic_leads {
+        Some(leads) => [0.0, leads as f64 * ex.lead / ex.barrel_diameter],
+        None => COORDINATION_SECTION_S_D,
+    })
+}
+
+/// Adds the contact-count histograms of the pellets in the monitored section.
+fn sample_coordination(scenario: &Scenario, sim: &Simulation, driver: &mut DriverState) {
+    let (Some(ex), Some([a, b])) = (&scenario.extruder, coordination_section(scenario)) else { return };
+    let (with_particles, with_walls) = sim.coordination();
+    let mut pp = vec![0u32; COORDINATION_BINS];
+    let mut all = vec![0u32; COORDINATION_BINS];
+    for (k, x) in sim.particles.position.iter().enumerate() {
+        let s = (x.z - ex.opening_end) / ex.barrel_diameter;
+        if ex.periodic_leads.is_none() && !(a..=b).contains(&s) {
+            continue;
+        }
+        pp[(with_particles[k] as usize).min(COORDINATION_BINS - 1)] += 1;
+        all[((with_particles[k] + with_walls[k]) as usize).min(COORDINATION_BINS - 1)] += 1;
+    }
+    driver.coordination.push((sim.time, pp, all));
+}
+
+/// `summary.json` `coordination`.
+#[derive(Clone, Debug, Serialize)]
+pub struct Coordination {
+    /// Mean number of pellet–pellet contacts per pellet in the section.
+    pub mean: f64,
+    /// Mean number of contacts with pellets and walls together.
+    pub mean_with_walls: f64,
+    /// Fractions of pellets with 0, 1, 2, … pellet–pellet contacts (the last bin holds 15 or more).
+    pub histogram: Vec<f64>,
+    /// Fractions with 0, 1, 2, … contacts of both kinds.
+    pub histogram_with_walls: Vec<f64>,
+    /// The monitored section [s0, s1] in barrel diameters downstream of the feed opening.
+    pub region_s_d: [f64; 2],
+    /// Pellet samples averaged (pellets × output rows in the window).
+    pub samples: u64,
+}
+
+/// The coordination figures over the rows from `t0` on.
+fn coordination_figures(scenario: &Scenario, driver: &DriverState, t0: f64) -> Option<Coordination> {
+    let region = coordination_section(scenario)?;
+    let mut pp = vec![0u64; COORDINATION_BINS];
+    let mut all = vec![0u64; COORDINATION_BINS];
+    for (_, h, w) in driver.coordination.iter().filter(|r| r.0 >= t0) {
+        for k in 0..COORDINATION_BINS {
+            pp[k] += u64::from(h[k]);
+            all[k] += u64::from(w[k]);
+        }
+    }
+    let samples: u64 = pp.iter().sum();
+    if samples == 0 {
+        return None;
+    }
+    let mean = |h: &[u64]| h.iter().enumerate().map(|(k, n)| k as f64 * *n as f64).sum::<f64>() / samples as f64;
+    let fractions = |h: &[u64]| h.iter().map(|n| *n as f64 / samples as f64).collect();
+    Some(Coordination {
+        mean: mean(&pp),
+        mean_with_walls: mean(&all),
+        histogram: fractions(&pp),
+        histogram_with_walls: fractions(&all),
+        region_s_d: region,
+        samples,
+    })
+}
+
 /// The screw and throughput figures of an extruder run from its `stats.csv` rows, averaged
 /// over the second half of the run, with a warning for each figure that cannot be measured.
 fn extruder_figures(
@@ -350,6 +429,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, progress: impl FnMut(&Progres
         ..Default::default()
     };
     driver.stats.push(stats_row(&sim));
+    sample_coordination(scenario, &sim, &mut driver);
     if !scenario.output.trajectory_ids.is_empty() {
         trajectory_rows(&sim, &scenario.output.trajectory_ids, &mut driver.trajectory);
     }
@@ -468,6 +548,7 @@ fn drive(
         }
         if step.is_multiple_of(stats_every) {
             driver.stats.push(stats_row(&sim));
+            sample_coordination(scenario, &sim, &mut driver);
             let elapsed = started.elapsed().as_secs_f64();
             let removed_mass: f64 = sim.counts.removed_mass.iter().sum();
             let span = sim.time - last_report.0;
@@ -500,7 +581,14 @@ fn drive(
     let total_wall = driver.wall_time + wall_time;
 
     let removed: u64 = sim.counts.removed.iter().sum();
-    let (screw, throughput, figure_warnings) = extruder_figures(scenario, &driver.stats, sim.time);
+    let (screw, throughput, mut figure_warnings) = extruder_figures(scenario, &driver.stats, sim.time);
+    let coordination = coordination_figures(scenario, &driver, 0.5 * sim.time);
+    if scenario.extruder.is_some() && coordination.is_none() {
+        figure_warnings.push(format!(
+            "coordination: no pellet in the section s = {:?} D during the averaging window; run longer",
+            coordination_section(scenario).unwrap_or_default()
+        ));
+    }
     let summary = Summary {
         version: env!("CARGO_PKG_VERSION").to_string(),
         scenario: scenario.name.clone(),
@@ -536,6 +624,7 @@ fn drive(
         resumed,
         screw,
         throughput,
+        coordination,
     };
     let summary_path = out.join("summary.json");
     let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");

@@ -73,3 +73,39 @@ proptest! {
         prop_assert_eq!(fast, slow);
     }
 }
+
+/// Contact counts on a known configuration: a 3×3×3 simple-cubic block of frozen spheres,
+/// neighbours overlapping slightly, resting on a floor. Corner, edge, face and centre spheres
+/// touch 3, 4, 5 and 6 others; the bottom layer touches the floor once each.
+#[test]
+fn coordination_counts_a_cubic_block() {
+    use crate::common::{floor, settings, simulation, sphere, walton_law};
+    use screwdem::DVec3;
+    use screwdem::domain::Domain;
+    let r = 1.5e-3;
+    let pitch = 2.0 * r - 1e-5;
+    let mut spheres = Vec::new();
+    for i in 0..3 {
+        for j in 0..3 {
+            for k in 0..3 {
+                let mut s = sphere(
+                    DVec3::new(i as f64, j as f64, k as f64) * pitch + DVec3::new(0.0, r - 1e-5, 0.0),
+                    DVec3::ZERO,
+                    r,
+                );
+                s.frozen = true;
+                spheres.push(s);
+            }
+        }
+    }
+    let mut sim =
+        simulation(settings(1e-5, 0.5e-3, Domain::default()), walton_law(375.0, 0.5, 0.29), vec![floor()], &spheres);
+    sim.step().unwrap();
+    let (pairs, walls) = sim.coordination();
+    for (slot, x) in sim.particles.position.iter().enumerate() {
+        let index = ((*x - DVec3::new(0.0, r - 1e-5, 0.0)) / pitch).round();
+        let inner = [index.x, index.y, index.z].iter().filter(|&&c| c == 1.0).count();
+        assert_eq!(pairs[slot] as usize, 3 + inner, "sphere at {index:?}");
+        assert_eq!(walls[slot], u32::from(index.y == 0.0), "sphere at {index:?}");
+    }
+}
