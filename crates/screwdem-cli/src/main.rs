@@ -1,6 +1,7 @@
 //! The `screwdem` command line.
 
 mod presets;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use screwdem_io::run::{Progress, RunError, RunOptions, run};
@@ -101,6 +102,36 @@ enum Command {
         #[arg(long, default_value = "iso", value_parser = screwdem_io::render::PictureView::NAMES)]
         view: String,
     },
+    /// Run every combination of `--set key=v1,v2,…` lists, one folder per case, then write
+    /// `sweep.csv` and charts (PNG, SVG) of throughput, specific throughput, torque, power and
+    /// mean coordination number against screw speed. A failed case does not stop the others.
+    ///
+    /// Example: screwdem sweep --preset moysey2005-open --set operation.screw_rpm=50,75,100 --set operation.exit=open,restricted --out runs/sweep --jobs 2
+    Sweep {
+        /// Scenario file (TOML).
+        scenario: Option<PathBuf>,
+        /// Use a built-in preset instead of a file.
+        #[arg(long, conflicts_with = "scenario")]
+        preset: Option<String>,
+        /// A key and its values, `key=v1,v2,…` (repeatable; a single value is fixed for all cases).
+        #[arg(long = "set", value_name = "KEY=V1,V2,…")]
+        sets: Vec<String>,
+        /// Output folder of the sweep.
+        #[arg(long)]
+        out: PathBuf,
+        /// Cases run at the same time.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Worker threads per case (default: all cores divided by --jobs).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print only errors and the final line.
+        #[arg(long)]
+        quiet: bool,
+        /// Overwrite an existing sweep folder.
+        #[arg(long)]
+        force: bool,
+    },
     /// Continue an interrupted or finished run from its newest checkpoint, bit for bit.
     ///
     /// Example: screwdem resume runs/moysey2005-open --duration 30
@@ -167,6 +198,9 @@ fn main() -> ExitCode {
                 Err(code) => return code,
             };
             geometry_command(&scenario, stl, vtp, png.map(|p| (p, view)), &walls, time, (max_edge, max_angle))
+        }
+        Command::Sweep { scenario, preset, sets, out, jobs, threads, quiet, force } => {
+            sweep_command(scenario, preset, &sets, &out, jobs, threads, quiet, force)
         }
         Command::Resume { dir, duration, threads, quiet } => resume_command(&dir, duration, threads, quiet),
         Command::Presets => {
@@ -326,6 +360,78 @@ fn run_command(
     let out_dir = out.unwrap_or_else(|| PathBuf::from("runs").join(&scenario.name));
     let opts = RunOptions { out_dir: out_dir.clone(), force, threads, interrupt: Some(interrupt_flag()) };
     finish(run(scenario, &opts, progress_printer(quiet)), &out_dir)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sweep_command(
+    file: Option<PathBuf>,
+    preset: Option<String>,
+    sets: &[String],
+    out: &std::path::Path,
+    jobs: usize,
+    threads: Option<usize>,
+    quiet: bool,
+    force: bool,
+) -> ExitCode {
+    let axes: Vec<sweep::Axis> = match sets.iter().map(|s| sweep::parse_axis(s)).collect() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let cases = sweep::cases(&axes);
+    // Validate every case first: an invalid case is reported and skipped, the others run.
+    let mut invalid = vec![false; cases.len()];
+    for (k, case) in cases.iter().enumerate() {
+        let overrides: Vec<String> = case.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        if load(file.clone(), preset.clone(), &overrides).is_err() {
+            eprintln!("error: case {k} ({}) is invalid (see above); it is skipped", overrides.join(" "));
+            invalid[k] = true;
+        }
+    }
+    if out.exists() {
+        if !force {
+            eprintln!("error: sweep folder {} already exists; choose another --out or pass --force", out.display());
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+        if let Err(e) = std::fs::remove_dir_all(out) {
+            eprintln!("error: cannot remove {}: {e}", out.display());
+            return ExitCode::from(EXIT_RUN_FAILURE);
+        }
+    }
+    if let Err(e) = std::fs::create_dir_all(out) {
+        eprintln!("error: cannot create {}: {e}", out.display());
+        return ExitCode::from(EXIT_RUN_FAILURE);
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = threads.unwrap_or((cores / jobs.max(1)).max(1));
+    let base: Vec<String> = match (&file, &preset) {
+        (Some(f), _) => vec![f.display().to_string()],
+        (None, Some(p)) => vec!["--preset".into(), p.clone()],
+        (None, None) => vec![],
+    };
+    let codes = match sweep::run_cases(&base, &cases, &invalid, out, jobs, threads, quiet) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("error: cannot start the cases: {e}");
+            return ExitCode::from(EXIT_RUN_FAILURE);
+        }
+    };
+    match sweep::report(out, &axes, &cases, &codes) {
+        Ok(0) => {
+            println!("sweep done: {} cases; table {}", cases.len(), out.join("sweep.csv").display());
+            ExitCode::SUCCESS
+        }
+        Ok(failed) => {
+            eprintln!("error: {failed} of {} cases failed (see their case-NNN.log in {})", cases.len(), out.display());
+            ExitCode::from(EXIT_RUN_FAILURE)
+        }
+        Err(e) => {
+            eprintln!("error: cannot write the sweep report: {e}");
+            ExitCode::from(EXIT_RUN_FAILURE)
+        }
+    }
 }
 
 fn resume_command(dir: &std::path::Path, duration: Option<f64>, threads: Option<usize>, quiet: bool) -> ExitCode {

@@ -5,6 +5,7 @@
 // Validation writes `!(x > 0.0)` on purpose: unlike `x <= 0.0` it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod chart;
 pub mod checkpoint;
 pub mod geometry;
 pub mod manifest;

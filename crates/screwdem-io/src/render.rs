@@ -38,10 +38,10 @@ pub type Rgb = [u8; 3];
 /// DejaVu Sans, embedded so that pictures need no system font.
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
 /// The family name the font is registered under with `plotters`.
-const FONT_FAMILY: &str = "sans-serif";
+pub const FONT_FAMILY: &str = "sans-serif";
 
 /// Registers the embedded font with `plotters` (once per process).
-fn ensure_font() -> Result<(), RenderError> {
+pub fn ensure_font() -> Result<(), RenderError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| plotters::style::register_font(FONT_FAMILY, FontStyle::Normal, FONT).is_ok());
     if ok { Ok(()) } else { Err(RenderError::Draw("the embedded font cannot be read".into())) }

@@ -254,3 +254,42 @@ fn screw_section_does_not_depend_on_thread_count() {
     }
     assert!(outputs[0] == outputs[1], "outputs differ between 1 and 2 threads");
 }
+
+/// A sweep runs the product of its lists; an invalid case (a time step too large for the
+/// flight speed) is reported and skipped while the others run; the table and charts list
+/// every case.
+#[test]
+fn sweep_runs_the_product_and_survives_a_bad_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let o = screwdem(&[
+        "sweep",
+        "--preset",
+        "screw-section",
+        "--set",
+        "operation.screw_rpm=50,100",
+        "--set",
+        "time.dt=4.72e-5,1e-3",
+        "--set",
+        "time.duration=0.02",
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 of 4 cases failed"), "{}", stderr(&o));
+    let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let rows: Vec<&str> = table.lines().collect();
+    assert_eq!(rows.len(), 5, "{table}");
+    assert!(rows[1].starts_with("case-000,50,4.72e-5,0.02,ok,50,"), "{table}");
+    assert!(rows[2].contains("invalid"), "{table}");
+    assert!(rows[3].starts_with("case-002,100,4.72e-5,0.02,ok,100,"), "{table}");
+    for name in ["throughput", "specific-throughput", "torque", "power", "coordination"] {
+        let png = std::fs::read(out.join(format!("sweep-{name}.png"))).unwrap();
+        assert_eq!(&png[..4], b"\x89PNG");
+        assert!(out.join(format!("sweep-{name}.svg")).exists());
+    }
+    assert!(out.join("case-002/summary.json").exists() && !out.join("case-001").exists());
+}
