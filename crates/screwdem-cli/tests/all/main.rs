@@ -6,6 +6,7 @@ mod cli;
 mod common;
 mod conservation;
 mod extruder;
+mod guide;
 mod heat;
 mod hertz;
 mod impact;
