@@ -148,6 +148,14 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Regenerate the charts (plots/*.png, *.svg) and report.html of a finished run from its
+    /// stats.csv and summary.json, without re-running it.
+    ///
+    /// Example: screwdem report runs/moysey2005-open
+    Report {
+        /// The run's output folder.
+        dir: PathBuf,
+    },
     /// List the built-in presets.
     Presets,
     /// Print a preset's TOML (a starting point for your own scenario).
@@ -204,6 +212,20 @@ fn main() -> ExitCode {
             sweep_command(scenario, preset, &sets, &out, jobs, threads, quiet, force)
         }
         Command::Resume { dir, duration, threads, quiet } => resume_command(&dir, duration, threads, quiet),
+        Command::Report { dir } => match screwdem_io::report::write_report(&dir) {
+            Ok(()) => {
+                println!("wrote {}", dir.join("report.html").display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(if matches!(e, screwdem_io::report::ReportError::Read { .. }) {
+                    EXIT_BAD_INPUT
+                } else {
+                    EXIT_RUN_FAILURE
+                })
+            }
+        },
         Command::Presets => {
             for p in presets::PRESETS {
                 println!("{:<24} {}", p.name, p.description);

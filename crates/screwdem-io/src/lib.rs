@@ -11,5 +11,6 @@ pub mod geometry;
 pub mod manifest;
 pub mod output;
 pub mod render;
+pub mod report;
 pub mod run;
 pub mod scenario;

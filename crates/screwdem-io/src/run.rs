@@ -6,6 +6,8 @@
 //! - `trajectory.csv`: tracked particles, when `output.trajectory` is set;
 //! - `vtk/particles_NNNNN.vtp` and `particles.pvd`: ParaView frames, when `output.vtk` is set;
 //! - `summary.json`: counts, timings and particle-steps per second;
+//! - `report.html` and `plots/`: the summary table and time-series charts, one page that opens
+//!   offline (regenerate with `screwdem report DIR`);
 //! - `manifest.json`: version, git commit, scenario as run and its hash, seed, threads, host,
 //!   start and end;
 //! - `checkpoints/step-NNNNNNNNNNNN.ckpt`: the last two checkpoints (see [`crate::checkpoint`]).
@@ -629,6 +631,8 @@ fn drive(
     let summary_path = out.join("summary.json");
     let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");
     write_atomic(&summary_path, &json).map_err(io_err(&summary_path))?;
+    crate::report::write_report(out)
+        .map_err(|e| RunError::Io { path: out.join("report.html"), source: std::io::Error::other(e.to_string()) })?;
     let manifest = crate::manifest::Manifest::new(scenario, opts.threads, driver.started_unix, unix_now());
     let manifest_path = out.join("manifest.json");
     write_atomic(&manifest_path, &serde_json::to_vec_pretty(&manifest).expect("manifest serialises"))

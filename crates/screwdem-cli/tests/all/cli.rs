@@ -293,3 +293,25 @@ fn sweep_runs_the_product_and_survives_a_bad_case() {
     }
     assert!(out.join("case-002/summary.json").exists() && !out.join("case-001").exists());
 }
+
+/// `report DIR` rebuilds report.html and its charts from a finished run's files alone; the
+/// page embeds the charts and shows the summary; a folder that is no run is bad input.
+#[test]
+fn report_regenerates_from_run_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(short_hopper(&run_dir, "0.05")).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::remove_file(run_dir.join("report.html")).unwrap();
+    std::fs::remove_dir_all(run_dir.join("plots")).unwrap();
+    let o = screwdem(&["report", run_dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(run_dir.join("report.html")).unwrap();
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 4, "four embedded charts");
+    assert!(html.contains("<th>pellets inserted</th><td>400</td>"), "summary table: {}", &html[..html.len().min(2000)]);
+    for stem in ["throughput", "torque", "particles", "kinetic-energy"] {
+        assert_eq!(&std::fs::read(run_dir.join(format!("plots/{stem}.png"))).unwrap()[..4], b"\x89PNG");
+    }
+    let o = screwdem(&["report", dir.path().join("nothing").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

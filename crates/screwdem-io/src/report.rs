@@ -1,0 +1,134 @@
+//! `report.html` and its charts, regenerated from a run folder's `stats.csv` and
+//! `summary.json` alone (so `screwdem report DIR` needs no re-run). The page embeds its charts
+//! (PNG, base64) and opens offline.
+
+use crate::chart::{Chart, Series, write_chart};
+use crate::output::write_atomic;
+use crate::run::STATS_COLUMNS;
+use std::path::Path;
+
+/// Why a report could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("cannot read {path}: {why}")]
+    Read { path: String, why: String },
+    #[error("cannot write the report: {0}")]
+    Write(String),
+}
+
+/// The time-series charts: (file stem, title, y label, column, derivative?).
+const CHARTS: [(&str, &str, &str, &str, bool); 4] = [
+    ("throughput", "discharge rate", "kg/h", "discharged_kg", true),
+    ("torque", "drive torque", "N·m", "drive_torque_n_m", false),
+    ("particles", "pellets in the system", "pellets", "particles", false),
+    ("kinetic-energy", "translational kinetic energy", "J", "kinetic_translational_j", false),
+];
+
+fn read_stats(dir: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), ReportError> {
+    let path = dir.join("stats.csv");
+    let err = |why: String| ReportError::Read { path: path.display().to_string(), why };
+    let mut r = csv::Reader::from_path(&path).map_err(|e| err(e.to_string()))?;
+    let header: Vec<String> = r.headers().map_err(|e| err(e.to_string()))?.iter().map(str::to_string).collect();
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| err(e.to_string()))?;
+        rows.push(rec.iter().map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect());
+    }
+    Ok((header, rows))
+}
+
+/// Standard base64 (RFC 4648) of `bytes`.
+fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            out.push(if k <= chunk.len() { ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
+        }
+    }
+    out
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// Writes `plots/*.png|svg` and `report.html` into the run folder `dir`.
+pub fn write_report(dir: &Path) -> Result<(), ReportError> {
+    let (header, rows) = read_stats(dir)?;
+    let summary_path = dir.join("summary.json");
+    let summary: serde_json::Value = std::fs::read_to_string(&summary_path)
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+        .map_err(|why| ReportError::Read { path: summary_path.display().to_string(), why })?;
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots).map_err(|e| ReportError::Write(e.to_string()))?;
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let t = col(STATS_COLUMNS[0]).unwrap_or(0);
+    let mut figures = String::new();
+    for (stem, title, unit, column, derivative) in CHARTS {
+        let Some(c) = col(column) else { continue };
+        let points: Vec<(f64, f64)> = if derivative {
+            rows.windows(2).map(|w| (w[1][t], (w[1][c] - w[0][c]) / (w[1][t] - w[0][t]) * 3600.0)).collect()
+        } else {
+            rows.iter().map(|r| (r[t], r[c])).collect()
+        };
+        let series = [Series { name: title.into(), points }];
+        let chart = Chart { title, x_label: "time (s)", y_label: unit, series: &series };
+        let png = plots.join(format!("{stem}.png"));
+        write_chart(&chart, &png, &plots.join(format!("{stem}.svg"))).map_err(ReportError::Write)?;
+        let bytes = std::fs::read(&png).map_err(|e| ReportError::Write(e.to_string()))?;
+        figures.push_str(&format!(
+            "<figure><img alt=\"{title}\" src=\"data:image/png;base64,{}\"><figcaption>{} (plots/{stem}.png)</figcaption></figure>\n",
+            base64(&bytes),
+            escape(title)
+        ));
+    }
+    let cell = |v: &serde_json::Value| -> String {
+        match v {
+            serde_json::Value::Null => "— (not measured: see warnings)".into(),
+            serde_json::Value::Number(n) if n.is_u64() || n.is_i64() => n.to_string(),
+            serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| format!("{x:.6e}")),
+            serde_json::Value::String(s) => escape(s),
+            other => escape(&other.to_string()),
+        }
+    };
+    let rows_of: [(&str, &serde_json::Value); 13] = [
+        ("scenario", &summary["scenario"]),
+        ("simulated time (s)", &summary["simulated_time_s"]),
+        ("steps", &summary["steps"]),
+        ("pellets inserted", &summary["particles"]["inserted"]),
+        ("discharged", &summary["particles"]["removed"]),
+        ("in system", &summary["particles"]["in_system"]),
+        ("lost", &summary["particles"]["lost"]),
+        ("throughput (kg/h)", &summary["throughput"]["kg_per_h"]["mean"]),
+        ("Darnell–Mol (kg/h)", &summary["throughput"]["darnell_mol_kg_per_h"]),
+        ("drive torque (N·m)", &summary["screw"]["torque_n_m"]["mean"]),
+        ("drive power (W)", &summary["screw"]["power_w"]["mean"]),
+        ("mean coordination", &summary["coordination"]["mean"]),
+        ("particle-steps/s", &summary["particle_steps_per_second"]),
+    ];
+    let table: String = rows_of.iter().map(|(k, v)| format!("<tr><th>{k}</th><td>{}</td></tr>\n", cell(v))).collect();
+    let warnings: String = summary["warnings"]
+        .as_array()
+        .map(|w| w.iter().map(|x| format!("<li>{}</li>\n", escape(x.as_str().unwrap_or("")))).collect())
+        .unwrap_or_default();
+    let html = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>screwdem report: {name}</title>\n<style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto}}table{{border-collapse:collapse}}th,td{{border:1px solid #ccc;padding:4px 10px;text-align:left}}img{{max-width:100%}}</style></head>\n<body><h1>screwdem report: {name}</h1>\n<table>\n{table}</table>\n<h2>Warnings</h2><ul>\n{warnings}</ul>\n<h2>Time series</h2>\n{figures}</body></html>\n",
+        name = cell(&summary["scenario"]),
+    );
+    write_atomic(&dir.join("report.html"), html.as_bytes()).map_err(|e| ReportError::Write(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    /// RFC 4648 test vectors.
+    #[test]
+    fn base64_vectors() {
+        for (input, out) in [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foobar", "Zm9vYmFy")] {
+            assert_eq!(super::base64(input.as_bytes()), out);
+        }
+    }
+}
