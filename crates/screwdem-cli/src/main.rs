@@ -39,7 +39,7 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Print only errors and the final line.
+        /// No progress bar: plain progress lines (at most every 10 s), as in a log.
         #[arg(long)]
         quiet: bool,
         /// Overwrite an existing output folder.
@@ -125,7 +125,7 @@ enum Command {
         /// Worker threads per case (default: all cores divided by --jobs).
         #[arg(long)]
         threads: Option<usize>,
-        /// Print only errors and the final line.
+        /// Do not list the cases as they start.
         #[arg(long)]
         quiet: bool,
         /// Overwrite an existing sweep folder.
@@ -144,7 +144,7 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Print only errors and the final line.
+        /// No progress bar: plain progress lines (at most every 10 s), as in a log.
         #[arg(long)]
         quiet: bool,
     },
@@ -341,7 +341,8 @@ fn interrupt_flag() -> Arc<AtomicBool> {
     flag
 }
 
-/// Progress: a bar on a terminal, plain periodic lines otherwise; nothing with `--quiet`.
+/// Progress: a bar on a terminal; plain periodic lines (at most every 10 s of wall time) when
+/// not on a terminal or with `--quiet`.
 fn progress_printer(quiet: bool) -> impl FnMut(&Progress) {
     use std::io::IsTerminal;
     let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
@@ -369,7 +370,7 @@ fn progress_printer(quiet: bool) -> impl FnMut(&Progress) {
             if p.time >= p.duration {
                 bar.finish();
             }
-        } else if !quiet && (last_line.elapsed().as_secs_f64() >= 10.0 || p.time >= p.duration) {
+        } else if last_line.elapsed().as_secs_f64() >= 10.0 || p.time >= p.duration {
             // Plain lines at most every 10 s of wall time, for logs.
             eprintln!("{:5.1} % {message}", 100.0 * p.time / p.duration);
             last_line = std::time::Instant::now();

@@ -131,6 +131,28 @@ fn results_do_not_depend_on_thread_count() {
     assert!(outputs[0] == outputs[1], "outputs differ between 1 and 2 threads");
 }
 
+/// The same scenario, seed and thread count give the same summary.json, timings aside.
+#[test]
+fn summary_is_reproducible() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut summaries = Vec::new();
+    for k in 0..2 {
+        let out = dir.path().join(format!("r{k}"));
+        let mut args = short_hopper(&out, "0.1");
+        args.extend(["--threads".to_string(), "2".to_string()]);
+        let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(&args).output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let mut s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        for timing in ["wall_time_s", "particle_steps_per_second", "stages_s"] {
+            s.as_object_mut().unwrap().remove(timing);
+        }
+        summaries.push(s);
+    }
+    assert_eq!(summaries[0], summaries[1]);
+    assert!(summaries[0]["kinetic_energy_j"].as_f64().unwrap() > 0.0);
+}
+
 /// Arguments of a short hopper run writing to `out` for `duration` seconds.
 fn short_hopper(out: &Path, duration: &str) -> Vec<String> {
     let file = scenarios().join("hopper-discharge.toml");
