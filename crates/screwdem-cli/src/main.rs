@@ -19,23 +19,31 @@ struct Cli {
     command: Command,
 }
 
+/// Which scenario: a file, a preset, or (for `run` only) the default preset; with overrides.
+#[derive(clap::Args)]
+struct Source {
+    /// Scenario file (TOML). Without it, `--preset`; without either, the default preset
+    /// `moysey2005-open`.
+    scenario: Option<PathBuf>,
+    /// Use a built-in preset instead of a file (see `screwdem presets`).
+    #[arg(long, conflicts_with = "scenario")]
+    preset: Option<String>,
+    /// Override a scenario key, e.g. --set time.duration=0.5 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scenario (a file, a preset, or the built-in default) and write an output folder.
     ///
     /// Example: screwdem run scenarios/oblique-impact.toml --out runs/impact --set time.duration=0.01
     Run {
-        /// Scenario file (TOML). Without it, `--preset` or the default preset is run.
-        scenario: Option<PathBuf>,
-        /// Run a built-in preset instead of a file (see `screwdem presets`).
-        #[arg(long, conflicts_with = "scenario")]
-        preset: Option<String>,
+        #[command(flatten)]
+        source: Source,
         /// Output folder (default: runs/<scenario name>).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Override a scenario key, e.g. --set time.duration=0.5 (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        sets: Vec<String>,
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
@@ -51,14 +59,8 @@ enum Command {
     ///
     /// Example: screwdem check scenarios/hopper-discharge.toml --set time.dt=1e-5
     Check {
-        /// Scenario file (TOML).
-        scenario: Option<PathBuf>,
-        /// Check a built-in preset instead of a file.
-        #[arg(long, conflicts_with = "scenario")]
-        preset: Option<String>,
-        /// Override a scenario key (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        sets: Vec<String>,
+        #[command(flatten)]
+        source: Source,
     },
     /// Write the scenario's walls triangulated: STL (for other DEM codes), VTK PolyData (for
     /// ParaView, with a `wall` cell field) and/or a labelled PNG picture, with rotating walls at
@@ -67,14 +69,8 @@ enum Command {
     /// Example: screwdem geometry --preset moysey2005-open --stl screw.stl --vtp machine.vtp
     /// --png machine.png --view side
     Geometry {
-        /// Scenario file (TOML).
-        scenario: Option<PathBuf>,
-        /// Use a built-in preset instead of a file.
-        #[arg(long, conflicts_with = "scenario")]
-        preset: Option<String>,
-        /// Override a scenario key (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        sets: Vec<String>,
+        #[command(flatten)]
+        source: Source,
         /// Binary STL output file (all walls in one solid, metres).
         #[arg(long)]
         stl: Option<PathBuf>,
@@ -176,14 +172,14 @@ fn main() -> ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scenario, preset, out, sets, threads, quiet, force } => {
+        Command::Run { source: Source { scenario, preset, sets }, out, threads, quiet, force } => {
             let scenario = match load(scenario, preset, &sets) {
                 Ok(s) => s,
                 Err(code) => return code,
             };
             run_command(&scenario, out, threads, quiet, force)
         }
-        Command::Check { scenario, preset, sets } => match load(scenario, preset, &sets) {
+        Command::Check { source: Source { scenario, preset, sets } } => match load(scenario, preset, &sets) {
             Ok(s) => {
                 print_check(&s);
                 // Placing the particles catches what only placement can tell (a pour too full
@@ -201,7 +197,17 @@ fn main() -> ExitCode {
             }
             Err(code) => code,
         },
-        Command::Geometry { scenario, preset, sets, stl, vtp, walls, time, max_edge, max_angle, png, view } => {
+        Command::Geometry {
+            source: Source { scenario, preset, sets },
+            stl,
+            vtp,
+            walls,
+            time,
+            max_edge,
+            max_angle,
+            png,
+            view,
+        } => {
             let scenario = match load(scenario, preset, &sets) {
                 Ok(s) => s,
                 Err(code) => return code,
