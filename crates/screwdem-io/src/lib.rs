@@ -7,9 +7,11 @@
 
 pub mod chart;
 pub mod checkpoint;
+pub mod figures;
 pub mod geometry;
 pub mod manifest;
 pub mod output;
+pub mod probes;
 pub mod render;
 pub mod report;
 pub mod run;

@@ -436,7 +436,7 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, progress: impl FnMut(&Progres
         trajectory_rows(&sim, &scenario.output.trajectory_ids, &mut driver.trajectory);
     }
     if scenario.output.vtk_interval.is_some() {
-        write_frame(out, &sim, &mut driver.frames)?;
+        write_frame(out, scenario, &sim, &mut driver.frames)?;
     }
     drive(scenario, sim, driver, scenario.duration, 0, opts, progress)
 }
@@ -473,15 +473,44 @@ fn read_resumed(dir: &Path) -> u32 {
         .unwrap_or(0) as u32
 }
 
-fn write_frame(out: &Path, sim: &Simulation, frames: &mut Vec<(f64, String)>) -> Result<(), RunError> {
+/// Writes ParaView frame `frames.len()`: the particles (`vtk/particles_NNNNN.vtp`) and the walls
+/// at their pose at this time (`vtk/geometry_NNNNN.vtp`, the screw at its current angle), and
+/// rewrites the two series `particles.pvd` and `geometry.pvd`.
+fn write_frame(
+    out: &Path,
+    scenario: &Scenario,
+    sim: &Simulation,
+    frames: &mut Vec<(f64, String)>,
+) -> Result<(), RunError> {
     let vtk_dir = out.join("vtk");
     std::fs::create_dir_all(&vtk_dir).map_err(io_err(&vtk_dir))?;
-    let name = format!("particles_{:05}.vtp", frames.len());
+    let index = frames.len();
+    let name = format!("particles_{index:05}.vtp");
     let path = vtk_dir.join(&name);
     write_atomic(&path, &vtk_frame(sim)).map_err(io_err(&path))?;
+    let extent = scenario.settings.domain.lengths().max_element().max(0.1);
+    let meshes = crate::geometry::wall_meshes(scenario, sim.time, &frame_resolution(extent), 0.5 * extent);
+    let geometry_path = vtk_dir.join(geometry_frame_name(index));
+    write_atomic(&geometry_path, &crate::geometry::vtp_bytes(&meshes)).map_err(io_err(&geometry_path))?;
     frames.push((sim.time, format!("vtk/{name}")));
     let pvd = out.join("particles.pvd");
-    write_atomic(&pvd, &collection(frames)).map_err(io_err(&pvd))
+    write_atomic(&pvd, &collection(frames)).map_err(io_err(&pvd))?;
+    let geometry: Vec<(f64, String)> =
+        frames.iter().enumerate().map(|(k, (t, _))| (*t, format!("vtk/{}", geometry_frame_name(k)))).collect();
+    let geometry_pvd = out.join("geometry.pvd");
+    write_atomic(&geometry_pvd, &collection(&geometry)).map_err(io_err(&geometry_pvd))
+}
+
+fn geometry_frame_name(index: usize) -> String {
+    format!("geometry_{index:05}.vtp")
+}
+
+/// Meshing of the per-frame geometry for a scenario of size `extent` (m): 5° steps and edges of
+/// at most 2.5 % of the extent keep a frame small (about 3 MB for the paper's machine) while the
+/// flight still reads as a helix; `screwdem geometry` writes finer meshes. Infinite planes are
+/// drawn as squares of half-size extent/2.
+fn frame_resolution(extent: f64) -> screwdem::walls::mesh::Resolution {
+    screwdem::walls::mesh::Resolution::new(5f64.to_radians(), 0.025 * extent)
 }
 
 /// Steps `sim` to `duration`, writing outputs, periodic checkpoints and the summary.
@@ -546,7 +575,7 @@ fn drive(
             trajectory_rows(&sim, &output.trajectory_ids, &mut driver.trajectory);
         }
         if vtk_every.is_some_and(|k| step.is_multiple_of(k)) {
-            write_frame(out, &sim, &mut driver.frames)?;
+            write_frame(out, scenario, &sim, &mut driver.frames)?;
         }
         if step.is_multiple_of(stats_every) {
             driver.stats.push(stats_row(&sim));

@@ -310,6 +310,15 @@ impl Simulation {
         (with_particles, with_walls)
     }
 
+    /// Forces of wall `wall` (index into [`Self::walls`]) on the particles it touched at the last
+    /// step, as (particle slot, force on the particle in N); the wall receives the opposite.
+    pub fn wall_forces_on_particles(&self, wall: usize) -> impl Iterator<Item = (usize, DVec3)> + '_ {
+        let wc = &self.wall_contacts;
+        (0..wc.output.len())
+            .filter(move |&k| wc.wall[k] as usize == wall && wc.output[k].touching > 0)
+            .map(move |k| (wc.particle[k] as usize, wc.output[k].force))
+    }
+
     /// Advances the simulation by one time step.
     pub fn step(&mut self) -> Result<(), StepError> {
         let mut t = Instant::now();

@@ -2,10 +2,12 @@
 //! conservation laws and brute-force oracles, and the command line end to end.
 
 mod bad_input;
+mod chute;
 mod cli;
 mod common;
 mod conservation;
 mod extruder;
+mod figures;
 mod guide;
 mod heat;
 mod hertz;
@@ -13,5 +15,6 @@ mod impact;
 mod neighbours;
 mod oblique;
 mod pour;
+mod readers;
 mod screw;
 mod tangential;
