@@ -51,6 +51,19 @@ pub struct ExtruderInfo {
     pub opening_end: f64,
     /// z of the barrel's end.
     pub barrel_end: f64,
+    /// The feed throat above the opening (whole machines; `None` for a periodic section).
+    pub feed_throat: Option<FeedThroat>,
+}
+
+/// The feed opening and the vertical throat above it, centred on the origin (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FeedThroat {
+    /// Axial length L_feed (z from −L/2 to L/2).
+    pub length: f64,
+    /// Width W_feed (x from −W/2 to W/2).
+    pub width: f64,
+    /// y of the throat's top, where the hopper begins.
+    pub top: f64,
 }
 
 /// Everything the extruder adds to a scenario.
@@ -202,7 +215,7 @@ pub(super) fn extruder(
         end,
     };
     let margin = 4.0 * r_max;
-    let (domain, initial_fill, periodic_leads, barrel_end, opening_end) = if let Some(section) = &ex.periodic {
+    let (domain, initial_fill, periodic_leads, barrel_end, opening_end, feed_throat) = if let Some(section) = &ex.periodic {
         let sp = p.key("periodic");
         if section.leads == 0 {
             return Err(ctx.err(&sp.key("leads"), "got 0; a periodic section spans at least one lead"));
@@ -238,6 +251,7 @@ pub(super) fn extruder(
             Some(section.leads),
             length,
             0.0,
+            None,
         )
     } else {
         let throat_height = ex.throat_height.map_or(Ok(0.5 * d), |v| ctx.positive(&p.key("throat_height"), v, "m"))?;
@@ -397,7 +411,8 @@ pub(super) fn extruder(
             max_attempts: 200,
             until: f64::INFINITY,
         });
-        (Domain { bounds: Some(bounds), periodic: [false; 3] }, None, None, barrel_end, half_l)
+        let throat = FeedThroat { length: opening_length, width: opening_width, top: rb + throat_height };
+        (Domain { bounds: Some(bounds), periodic: [false; 3] }, None, None, barrel_end, half_l, Some(throat))
     };
     let info = ExtruderInfo {
         barrel_diameter: d,
@@ -416,6 +431,7 @@ pub(super) fn extruder(
         periodic_leads,
         opening_end,
         barrel_end,
+        feed_throat,
     };
     Ok(ExtruderParts { walls, sinks, feeders, domain, initial_fill, info })
 }
