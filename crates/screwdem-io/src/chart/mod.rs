@@ -1,95 +1,114 @@
-//! Line charts (PNG and SVG) of y against x, one line per series, drawn with `plotters` and the
-//! embedded font.
+//! Charts (PNG and SVG) drawn with `plotters` and the embedded font: line charts with error bars
+//! and reference lines ([`LinePlot`], and the simple [`Chart`] of [`Series`]), grouped bars
+//! ([`BarChart`]), heat maps with a colour bar ([`HeatMap`]) and arrow maps ([`Quiver`]).
+//!
+//! Every kind implements [`Draw`] (it draws itself on a drawing area of any backend) and is
+//! written by [`write_png_svg`]: the same drawing once on a bitmap (encoded as PNG) and once as
+//! SVG, each file written atomically.
+
+mod bars;
+mod heatmap;
+mod line;
+mod quiver;
+
+pub use bars::{BarChart, BarGroup};
+pub use heatmap::HeatMap;
+pub use line::{Chart, Curve, LinePlot, Style, write_chart};
+pub use plotters::chart::SeriesLabelPosition;
+pub use quiver::{Arrow, Quiver};
 
 use crate::output::write_atomic;
 use crate::render::{FONT_FAMILY, Image, ensure_font, png_bytes};
+use plotters::coord::Shift;
 use plotters::prelude::*;
+use std::ops::Range;
 use std::path::Path;
 
-/// One named line of (x, y) points.
+/// One named line of (x, y) points, for the simple [`Chart`].
 pub struct Series {
     pub name: String,
     pub points: Vec<(f64, f64)>,
 }
 
-/// A chart: title, axis labels and its series.
-pub struct Chart<'a> {
-    pub title: &'a str,
-    pub x_label: &'a str,
-    pub y_label: &'a str,
-    pub series: &'a [Series],
-}
+/// Default picture size (pixels).
+pub const SIZE: (u32, u32) = (900, 600);
 
-const SIZE: (u32, u32) = (900, 600);
-const PALETTE: [RGBColor; 6] = [
+/// Line and bar colours, in order.
+pub const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
 ];
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, chart: &Chart) -> Result<(), String> {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
-    root.fill(&WHITE).map_err(e)?;
-    let points: Vec<(f64, f64)> = chart
-        .series
-        .iter()
-        .flat_map(|s| s.points.iter().copied())
-        .filter(|p| p.0.is_finite() && p.1.is_finite())
-        .collect();
-    let range = |f: fn(&(f64, f64)) -> f64, from_zero: bool| {
-        let lo = points.iter().map(f).fold(f64::INFINITY, f64::min);
-        let hi = points.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
-        let (lo, hi) = if lo.is_finite() { (if from_zero { lo.min(0.0) } else { lo }, hi) } else { (0.0, 1.0) };
-        let pad = if hi > lo { 0.08 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
-        (lo - if from_zero && lo == 0.0 { 0.0 } else { pad })..(hi + pad)
-    };
-    let mut c = ChartBuilder::on(&root)
-        .caption(chart.title, (FONT_FAMILY, 26))
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(range(|p| p.0, false), range(|p| p.1, true))
-        .map_err(e)?;
-    c.configure_mesh()
-        .x_desc(chart.x_label)
-        .y_desc(chart.y_label)
-        .label_style((FONT_FAMILY, 16))
-        .axis_desc_style((FONT_FAMILY, 18))
-        .draw()
-        .map_err(e)?;
-    for (k, s) in chart.series.iter().enumerate() {
-        let colour = PALETTE[k % PALETTE.len()];
-        let pts: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
-        c.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
-            .map_err(e)?
-            .label(s.name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
-        c.draw_series(pts.into_iter().map(|p| Circle::new(p, 5, colour.filled()))).map_err(e)?;
+/// A drawing area of any backend.
+pub type Area<DB> = DrawingArea<DB, Shift>;
+
+/// A chart that draws itself on a drawing area.
+pub trait Draw {
+    /// Picture size in pixels.
+    fn size(&self) -> (u32, u32) {
+        SIZE
     }
-    if chart.series.len() > 1 {
-        c.configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((FONT_FAMILY, 16))
-            .draw()
-            .map_err(e)?;
-    }
-    root.present().map_err(e)
+
+    /// Draws the whole picture (background included) on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), String>;
 }
 
-/// Writes the chart as a PNG and an SVG (each atomically).
-pub fn write_chart(chart: &Chart, png: &Path, svg: &Path) -> Result<(), String> {
+/// A drawing error as text.
+pub(crate) fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    e.to_string()
+}
+
+/// Caption font of every chart.
+pub(crate) fn title_font() -> (&'static str, u32) {
+    (FONT_FAMILY, 24)
+}
+
+/// The range [lo, hi] of `values` (finite ones), padded by 8 % on each side; with
+/// `include_zero` it is widened to include 0 (and not padded below a lower bound of 0). Empty
+/// input gives 0..1.
+pub(crate) fn padded_range(values: impl Iterator<Item = f64>, include_zero: bool) -> Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return 0.0..1.0;
+    }
+    if include_zero {
+        lo = lo.min(0.0);
+        hi = hi.max(0.0);
+    }
+    let pad = if hi > lo { 0.08 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+    let below = if include_zero && lo == 0.0 { 0.0 } else { pad };
+    (lo - below)..(hi + pad)
+}
+
+/// Writes `chart` as a PNG and as an SVG (each atomically).
+pub fn write_png_svg(chart: &impl Draw, png: &Path, svg: &Path) -> Result<(), String> {
     ensure_font().map_err(|e| e.to_string())?;
-    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    draw(BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area(), chart)?;
-    let bytes = png_bytes(&Image { width: SIZE.0, height: SIZE.1, rgb }).map_err(|e| e.to_string())?;
-    write_atomic(png, &bytes).map_err(|e| e.to_string())?;
+    let (w, h) = chart.size();
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        chart.draw(&root)?;
+        root.present().map_err(draw_err)?;
+    }
+    let bytes = png_bytes(&Image { width: w, height: h, rgb }).map_err(|e| e.to_string())?;
+    write_atomic(png, &bytes).map_err(|e| format!("cannot write {}: {e}", png.display()))?;
     let mut text = String::new();
-    draw(SVGBackend::with_string(&mut text, SIZE).into_drawing_area(), chart)?;
-    write_atomic(svg, text.as_bytes()).map_err(|e| e.to_string())
+    {
+        let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
+        chart.draw(&root)?;
+        root.present().map_err(draw_err)?;
+    }
+    write_atomic(svg, text.as_bytes()).map_err(|e| format!("cannot write {}: {e}", svg.display()))
 }
 
 #[cfg(test)]
@@ -114,5 +133,16 @@ mod tests {
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>") && text.contains("restricted"));
         std::fs::remove_dir_all(dir).unwrap();
+    }
+
+    /// Padding: a zero-based range is not padded below 0; a single value gets a unit-wide range.
+    #[test]
+    fn ranges() {
+        let r = padded_range([0.0, 10.0].into_iter(), true);
+        assert_eq!(r.start, 0.0);
+        assert!((r.end - 10.8).abs() < 1e-12);
+        let r = padded_range([2.0, f64::NAN].into_iter(), false);
+        assert!(r.start < 2.0 && r.end > 2.0);
+        assert_eq!(padded_range(std::iter::empty(), false), 0.0..1.0);
     }
 }
