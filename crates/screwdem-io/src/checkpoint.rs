@@ -1,7 +1,7 @@
 //! Checkpoints: the whole state of a run, written atomically with a checksum; the last two are
 //! kept, and a corrupt or truncated one falls back to the previous.
 //!
-//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT2` (format 2), the payload length (u64), the
+//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT3` (format 3), the payload length (u64), the
 //! payload's CRC-32 (u32), then the payload: a [`Checkpoint`] in postcard encoding.
 
 use crate::output::{CsvTable, write_atomic};
@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Magic bytes; the last one is the format number, raised whenever the payload's layout changes.
-const MAGIC: &[u8; 12] = b"SCRWDEMCKPT2";
+const MAGIC: &[u8; 12] = b"SCRWDEMCKPT3";
 /// How many checkpoints are kept.
 pub const KEEP: usize = 2;
 /// Folder of the checkpoints inside a run's output folder.
@@ -31,6 +31,8 @@ pub struct DriverState {
     /// Coordination samples of extruder runs, one per stats row: (time, histogram of
     /// pellet–pellet contacts, histogram of all contacts) over the monitored section.
     pub coordination: Vec<(f64, Vec<u32>, Vec<u32>)>,
+    /// Accumulators of the extruder probes (empty otherwise).
+    pub probes: crate::probes::ProbeState,
 }
 
 /// Everything needed to continue a run exactly.

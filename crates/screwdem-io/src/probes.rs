@@ -1,1 +1,654 @@
-//! (being written)
+//! The probes of an extruder run (SPEC §3): what they sample during the run and the figures
+//! and profile files they give at its end.
+//!
+//! Sampling (every `probes.interval`, from `probes.average_from` on):
+//! - mixing-cup velocity profile: pellets in a thin slab at the velocity plane, binned by their
+//!   cross-channel position x*, down- and cross-channel components in the lab and screw frames
+//!   normalised by V_b = π·D·N ([`screwdem::measure::channel`]);
+//! - barrel pressure: transducer patches at the top of the barrel, the pellets' normal force
+//!   over the patch area ([`screwdem::measure::pressure`]), binned by the cross-channel position
+//!   of the channel under the patch centre (axial, as the paper presents its Fig. 5; samples
+//!   with the flight under the centre are not binned);
+//! - temperature field: the temperature slab binned by x* × y*;
+//! - fill degree: the pellet volume inside the barrel bore per axial bin over the bin's channel
+//!   volume (the channel cross-section times the bin length);
+//! - feed-throat map: mean (v_z, v_y) of pellets near the mid-plane x = 0 in square bins.
+//!
+//! Every stats row adds the cumulative mass that has crossed each throughput plane: the mass now
+//! downstream of the plane plus the mass discharged, less the mass downstream at the start (net
+//! flow, exact without tracking single pellets). At `rtd.inject_at` the pellets of each injection
+//! region are tagged (tracer 1: feed-throat layer, 2: screw channel), and every
+//! [`CROSSING_INTERVAL`] the driver records each tracer's first crossing of each plane downstream
+//! of where it was tagged. Snapshots (pellet positions and tracer tags) are written at the
+//! snapshot times for the pictures of the paper's Figs. 3–4.
+//!
+//! All accumulators live in [`ProbeState`], part of the checkpoint, so a resumed run measures
+//! exactly what an uninterrupted one does.
+
+use crate::output::CsvTable;
+use crate::scenario::probes::{Injection, ProbeSpec};
+use crate::scenario::{CELSIUS_TO_KELVIN, ExtruderInfo, Scenario, WallShape};
+use screwdem::DVec3;
+use screwdem::Simulation;
+use screwdem::measure::channel::ChannelFrame;
+use screwdem::measure::moments::Moments;
+use screwdem::measure::pressure::Patch;
+use screwdem::measure::rtd::cumulative_rtd;
+use screwdem::walls::Screw;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Interval (s) between checks of the tracers' plane crossings: 2 ms, under 0.1 % of the
+/// residence times through 1 D at the paper's speeds.
+pub const CROSSING_INTERVAL: f64 = 2e-3;
+
+/// One tagged pellet.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Tracer {
+    pub id: u64,
+    pub tag: u32,
+    /// z when tagged (m).
+    pub start_z: f64,
+    /// First crossing time of each RTD plane (s); NaN until crossed.
+    pub crossed: Vec<f64>,
+}
+
+/// The probes' accumulators (saved state).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ProbeState {
+    /// Per x* bin: lab cross, lab down, screw cross, screw down (normalised by V_b).
+    pub velocity: Vec<[Moments; 4]>,
+    /// Per transducer plane, per x* bin (kPa).
+    pub pressure: Vec<Vec<Moments>>,
+    /// x-major grid of (x*, y*) bins (°C).
+    pub temperature: Vec<Moments>,
+    /// Per axial bin, the fill fraction of each sample.
+    pub fill: Vec<Moments>,
+    /// z-major grid of (z, y) bins: v_z, v_y (m/s).
+    pub throat: Vec<[Moments; 2]>,
+    /// Probe samples taken in the averaging window.
+    pub samples: u64,
+    /// Tagged pellets, sorted by id; empty until the injection.
+    pub tracers: Vec<Tracer>,
+    /// Time of the injection (s), once done.
+    pub injected_at: Option<f64>,
+    /// Rows (time, exit kg, crossed kg per plane) of `throughput.csv`.
+    pub throughput: CsvTable,
+    /// Mass downstream of each throughput plane at the start (kg).
+    pub initial_downstream: Vec<f64>,
+    /// Snapshots written: (time, relative file).
+    pub snapshots: Vec<(f64, String)>,
+}
+
+/// The fixed geometry the probes work with.
+pub struct ProbeGeometry<'a> {
+    pub spec: &'a ProbeSpec,
+    pub info: &'a ExtruderInfo,
+    screw: Screw,
+    /// Rotation rate of the screw about +z (rad/s).
+    rate_z: f64,
+    /// Index of the wall that carries the barrel bore ("housing", or "barrel" for a section).
+    barrel_wall: Option<usize>,
+}
+
+impl<'a> ProbeGeometry<'a> {
+    /// The probes of an extruder scenario; `None` without one (or without a screw turning
+    /// about the z axis).
+    pub fn new(scenario: &'a Scenario) -> Option<Self> {
+        let (spec, info) = (scenario.probes.as_ref()?, scenario.extruder.as_ref()?);
+        let screw_spec = scenario.walls.iter().find(|w| w.name == "screw")?;
+        let WallShape::Screw(screw) = &screw_spec.shape else { return None };
+        let rate_z = match screw_spec.build().rotation {
+            Some(r) if r.axis.truncate().length() < 1e-12 && r.origin.truncate().length() < 1e-12 => r.rate * r.axis.z,
+            Some(_) => return None,
+            None => 0.0,
+        };
+        let barrel_wall = scenario.walls.iter().position(|w| w.name == "housing" || w.name == "barrel");
+        Some(Self { spec, info, screw: *screw, rate_z, barrel_wall })
+    }
+
+    fn frame(&self, t: f64) -> ChannelFrame {
+        ChannelFrame::new(self.screw, self.rate_z * t, self.rate_z)
+    }
+
+    /// z (m) of the plane at s/D.
+    fn z_of(&self, s_d: f64) -> f64 {
+        self.info.opening_end + s_d * self.info.barrel_diameter
+    }
+
+    /// Axial range (m) of the fill-degree bins: the flights inside the barrel.
+    fn fill_range(&self) -> (f64, f64) {
+        let d = self.screw.dimensions();
+        (d.start.max(-self.info.opening_end), d.end.min(self.info.barrel_end))
+    }
+
+    fn fill_bins(&self) -> usize {
+        let (a, b) = self.fill_range();
+        (((b - a) / self.spec.fill_bin).round() as usize).max(1)
+    }
+
+    /// (z bins, y bins) of the throat map.
+    fn throat_bins(&self) -> Option<(usize, usize)> {
+        let t = self.spec.throat.as_ref()?;
+        let n = |r: [f64; 2]| (((r[1] - r[0]) / t.bin).ceil() as usize).max(1);
+        Some((n(t.z_range), n(t.y_range)))
+    }
+
+    /// Empty accumulators sized for this scenario, and the initial downstream masses.
+    pub fn initial_state(&self, sim: &Simulation) -> ProbeState {
+        let spec = self.spec;
+        let mut header = vec!["time_s".to_string(), "exit_kg".to_string()];
+        header.extend(spec.throughput_planes_s_d.iter().map(|s| plane_column(*s)));
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        let mut state = ProbeState {
+            velocity: vec![[Moments::default(); 4]; spec.velocity.x_bins],
+            pressure: vec![vec![Moments::default(); spec.pressure.bins]; spec.pressure.planes_s_d.len()],
+            temperature: vec![Moments::default(); spec.temperature.x_bins * spec.temperature.y_bins],
+            fill: vec![Moments::default(); self.fill_bins()],
+            throat: vec![[Moments::default(); 2]; self.throat_bins().map_or(0, |(a, b)| a * b)],
+            throughput: CsvTable::new(&header),
+            initial_downstream: self.downstream_masses(sim),
+            ..Default::default()
+        };
+        self.record_throughput(sim, &mut state);
+        state
+    }
+
+    fn downstream_masses(&self, sim: &Simulation) -> Vec<f64> {
+        let p = &sim.particles;
+        self.spec
+            .throughput_planes_s_d
+            .iter()
+            .map(|&s| {
+                let z = self.z_of(s);
+                p.position.iter().zip(&p.mass).filter(|(x, _)| x.z > z).map(|(_, m)| m).sum()
+            })
+            .collect()
+    }
+
+    /// Adds a row to the throughput series (call with every stats row).
+    pub fn record_throughput(&self, sim: &Simulation, state: &mut ProbeState) {
+        let discharged: f64 = sim.counts.removed_mass.iter().sum();
+        let mut row = vec![sim.time, discharged];
+        let now = self.downstream_masses(sim);
+        row.extend(now.iter().zip(&state.initial_downstream).map(|(m, m0)| m - m0 + discharged));
+        state.throughput.push(row);
+    }
+
+    /// Takes one probe sample (velocity, pressure, temperature, fill, throat map).
+    pub fn sample(&self, sim: &Simulation, state: &mut ProbeState) {
+        let frame = self.frame(sim.time);
+        let p = &sim.particles;
+        let spec = self.spec;
+        let vb = if self.info.barrel_speed > 0.0 { self.info.barrel_speed } else { 1.0 };
+        let bin = |x: f64, n: usize| ((x * n as f64) as usize).min(n - 1);
+        let rb = 0.5 * self.info.barrel_diameter;
+
+        let (zv, hv) = (self.z_of(spec.velocity.plane_s_d), 0.5 * spec.velocity.thickness);
+        let (zt, ht) = (self.z_of(spec.temperature.plane_s_d), 0.5 * spec.temperature.thickness);
+        let (ty, tx) = (spec.temperature.y_bins, spec.temperature.x_bins);
+        for k in 0..p.len() {
+            let x = p.position[k];
+            let in_velocity = (x.z - zv).abs() <= hv;
+            let in_temperature = (x.z - zt).abs() <= ht;
+            if !(in_velocity || in_temperature) || x.truncate().length() >= rb {
+                continue;
+            }
+            let Some(c) = frame.locate(x, p.velocity[k]) else { continue };
+            if in_velocity {
+                let m = &mut state.velocity[bin(c.x_star, spec.velocity.x_bins)];
+                for (acc, v) in m.iter_mut().zip([c.lab.0, c.lab.1, c.screw.0, c.screw.1]) {
+                    acc.add(v / vb);
+                }
+            }
+            if in_temperature {
+                let j = bin(c.y_star.clamp(0.0, 1.0), ty);
+                state.temperature[bin(c.x_star, tx) * ty + j].add(p.temperature[k] - CELSIUS_TO_KELVIN);
+            }
+        }
+
+        if let Some(wall) = self.barrel_wall {
+            let loads: Vec<(DVec3, DVec3)> =
+                sim.wall_forces_on_particles(wall).map(|(s, f)| (p.position[s], f)).collect();
+            let radius = 0.5 * spec.pressure.diameter;
+            for (k, &s) in spec.pressure.planes_s_d.iter().enumerate() {
+                let centre = DVec3::new(0.0, rb, self.z_of(s));
+                let Some(x_star) = frame.cross_channel(centre) else { continue };
+                let patch = Patch { centre, normal: DVec3::Y, radius };
+                let kpa = patch.pressure(loads.iter().copied()) / 1e3;
+                state.pressure[k][bin(x_star, spec.pressure.bins)].add(kpa);
+            }
+        }
+
+        let (z0, z1) = self.fill_range();
+        let n_fill = state.fill.len();
+        let bin_length = (z1 - z0) / n_fill as f64;
+        let mut volume = vec![0.0; n_fill];
+        for k in 0..p.len() {
+            let x = p.position[k];
+            if x.z >= z0 && x.z < z1 && x.truncate().length() < rb {
+                volume[bin((x.z - z0) / (z1 - z0), n_fill)] += 4.0 / 3.0 * std::f64::consts::PI * p.radius[k].powi(3);
+            }
+        }
+        for (acc, v) in state.fill.iter_mut().zip(volume) {
+            acc.add(v / (self.info.channel_area * bin_length));
+        }
+
+        if let (Some(t), Some((nz, ny))) = (spec.throat.as_ref(), self.throat_bins()) {
+            for k in 0..p.len() {
+                let x = p.position[k];
+                if x.x.abs() > 0.5 * t.thickness
+                    || !(t.z_range[0]..t.z_range[1]).contains(&x.z)
+                    || !(t.y_range[0]..t.y_range[1]).contains(&x.y)
+                {
+                    continue;
+                }
+                let iz = (((x.z - t.z_range[0]) / t.bin) as usize).min(nz - 1);
+                let iy = (((x.y - t.y_range[0]) / t.bin) as usize).min(ny - 1);
+                let acc = &mut state.throat[iz * ny + iy];
+                acc[0].add(p.velocity[k].z);
+                acc[1].add(p.velocity[k].y);
+            }
+        }
+        state.samples += 1;
+    }
+
+    /// Tags the pellets of each injection region (once, at `rtd.inject_at`).
+    pub fn inject(&self, sim: &mut Simulation, state: &mut ProbeState) {
+        let Some(rtd) = self.spec.rtd.as_ref() else { return };
+        let rb = 0.5 * self.info.barrel_diameter;
+        let throat = self.info.feed_throat;
+        let planes = rtd.planes_s_d.len();
+        let p = &mut sim.particles;
+        for k in 0..p.len() {
+            let x = p.position[k];
+            let injection = rtd.injections.iter().copied().find(|inj| match inj {
+                Injection::FeedThroat => throat.is_some_and(|t| {
+                    (rtd.layer[0]..rtd.layer[1]).contains(&x.y)
+                        && x.x.abs() < 0.5 * t.width
+                        && x.z.abs() < 0.5 * t.length
+                }),
+                Injection::ScrewChannel => {
+                    let s = x.z - self.info.opening_end;
+                    (rtd.channel[0]..rtd.channel[1]).contains(&s) && x.truncate().length() < rb
+                }
+            });
+            if let Some(inj) = injection {
+                p.tracer[k] = inj.tag();
+                state.tracers.push(Tracer {
+                    id: p.id[k],
+                    tag: inj.tag(),
+                    start_z: x.z,
+                    crossed: vec![f64::NAN; planes],
+                });
+            }
+        }
+        state.tracers.sort_by_key(|t| t.id);
+        state.injected_at = Some(sim.time);
+    }
+
+    /// Records first crossings of the RTD planes by the tracers still in the machine.
+    pub fn check_crossings(&self, sim: &Simulation, state: &mut ProbeState) {
+        let Some(rtd) = self.spec.rtd.as_ref() else { return };
+        if state.tracers.is_empty() {
+            return;
+        }
+        let planes: Vec<f64> = rtd.planes_s_d.iter().map(|&s| self.z_of(s)).collect();
+        let p = &sim.particles;
+        for k in 0..p.len() {
+            if p.tracer[k] == 0 {
+                continue;
+            }
+            let Ok(i) = state.tracers.binary_search_by_key(&p.id[k], |t| t.id) else { continue };
+            let tracer = &mut state.tracers[i];
+            for (crossed, &z) in tracer.crossed.iter_mut().zip(&planes) {
+                if crossed.is_nan() && tracer.start_z < z && p.position[k].z >= z {
+                    *crossed = sim.time;
+                }
+            }
+        }
+        // A tracer that left through the exit crossed every plane it had not yet been seen at.
+        // Pellets are removed only at the exit, so mark those no longer present.
+        let present: std::collections::HashSet<u64> =
+            p.id.iter().zip(&p.tracer).filter(|(_, t)| **t != 0).map(|(id, _)| *id).collect();
+        for tracer in state.tracers.iter_mut().filter(|t| !present.contains(&t.id)) {
+            for (crossed, &z) in tracer.crossed.iter_mut().zip(&planes) {
+                if crossed.is_nan() && tracer.start_z < z {
+                    *crossed = sim.time;
+                }
+            }
+        }
+    }
+
+    /// Writes snapshot `state.snapshots.len()` (ids, positions, radii, tracer tags).
+    pub fn snapshot(&self, out: &Path, sim: &Simulation, state: &mut ProbeState) -> std::io::Result<()> {
+        let dir = out.join("snapshots");
+        std::fs::create_dir_all(&dir)?;
+        let name = format!("snapshot_{:03}.csv", state.snapshots.len());
+        let mut table = CsvTable::new(&["id", "x", "y", "z", "radius", "tracer"]);
+        let p = &sim.particles;
+        for k in 0..p.len() {
+            let x = p.position[k];
+            table.push(vec![p.id[k] as f64, x.x, x.y, x.z, p.radius[k], p.tracer[k] as f64]);
+        }
+        table.write(&dir.join(&name))?;
+        state.snapshots.push((sim.time, format!("snapshots/{name}")));
+        let mut index = CsvTable::new(&["index", "time_s"]);
+        for (k, (t, _)) in state.snapshots.iter().enumerate() {
+            index.push(vec![k as f64, *t]);
+        }
+        index.write(&dir.join("index.csv"))
+    }
+}
+
+/// Header of the throughput column of the plane at s/D.
+pub fn plane_column(s_d: f64) -> String {
+    format!("crossed_kg_at_{}D", crate::output::format_number(s_d))
+}
+
+/// A bin's mean and standard deviation lists (`null` where empty).
+#[derive(Clone, Debug, Serialize)]
+pub struct Profile {
+    pub mean: Vec<Option<f64>>,
+    pub std: Vec<Option<f64>>,
+}
+
+impl Profile {
+    fn of<'m>(bins: impl Iterator<Item = &'m Moments>) -> Self {
+        let (mean, std) = bins.map(|m| (m.mean(), m.std())).unzip();
+        Self { mean, std }
+    }
+}
+
+/// Cross- and down-channel profiles in one frame.
+#[derive(Clone, Debug, Serialize)]
+pub struct FrameProfiles {
+    pub cross: Profile,
+    pub down: Profile,
+}
+
+/// `summary.json` `velocity`.
+#[derive(Clone, Debug, Serialize)]
+pub struct VelocityFigures {
+    pub plane_s_d: f64,
+    pub x_bins: Vec<f64>,
+    /// Lab frame (barrel at rest), normalised by V_b.
+    pub lab: FrameProfiles,
+    /// Screw frame (co-rotating), normalised by V_b.
+    pub screw: FrameProfiles,
+    /// Pellet samples over all bins.
+    pub samples: u64,
+}
+
+/// One entry of `summary.json` `pressure_kpa`.
+#[derive(Clone, Debug, Serialize)]
+pub struct PressureProfile {
+    pub plane_s_d: f64,
+    pub x_bins: Vec<f64>,
+    pub mean: Vec<Option<f64>>,
+    pub std: Vec<Option<f64>>,
+    pub samples: Vec<u64>,
+}
+
+/// `summary.json` `temperature_c`.
+#[derive(Clone, Debug, Serialize)]
+pub struct TemperatureField {
+    pub plane_s_d: f64,
+    pub x_bins: Vec<f64>,
+    pub y_bins: Vec<f64>,
+    /// mean[i][j] at x_bins[i], y_bins[j] (°C).
+    pub mean: Vec<Vec<Option<f64>>>,
+    /// Mean over pellets in the channel core, x* and y* both within 0.25–0.75 (°C).
+    pub core_mean: Option<f64>,
+    /// Mean over the other pellets: within a quarter channel of the root, barrel or a flight (°C).
+    pub wall_mean: Option<f64>,
+}
+
+/// One entry of `summary.json` `rtd`.
+#[derive(Clone, Debug, Serialize)]
+pub struct RtdFigure {
+    pub injection: &'static str,
+    pub plane_s_d: f64,
+    /// Tracers tagged upstream of the plane.
+    pub tracers: u64,
+    /// Of those, the ones that crossed it before the end of the run (N_T of F).
+    pub crossed: u64,
+    pub mean_residence_time_s: Option<f64>,
+    pub lambda: Vec<f64>,
+    #[serde(rename = "F")]
+    pub f: Vec<f64>,
+}
+
+/// `summary.json` `fill_degree`.
+#[derive(Clone, Debug, Serialize)]
+pub struct FillDegree {
+    pub s_d: Vec<f64>,
+    pub fraction: Vec<f64>,
+}
+
+/// Throughput through one plane (`summary.json` `throughput.planes`).
+#[derive(Clone, Debug, Serialize)]
+pub struct PlaneThroughput {
+    pub plane_s_d: f64,
+    pub kg_per_h: Option<crate::run::MeanStd>,
+}
+
+/// What the probes add to the summary.
+#[derive(Clone, Debug, Default)]
+pub struct ProbeFigures {
+    pub velocity: Option<VelocityFigures>,
+    pub pressure_kpa: Option<Vec<PressureProfile>>,
+    pub temperature_c: Option<TemperatureField>,
+    pub rtd: Option<Vec<RtdFigure>>,
+    pub fill_degree: Option<FillDegree>,
+    pub planes: Vec<PlaneThroughput>,
+    pub warnings: Vec<String>,
+}
+
+fn centres(n: usize) -> Vec<f64> {
+    (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect()
+}
+
+impl ProbeGeometry<'_> {
+    /// The figures of a finished run and its profile files (`profiles/*.csv`, `throughput.csv`).
+    pub fn finish(&self, out: &Path, state: &ProbeState, end: f64) -> std::io::Result<ProbeFigures> {
+        let spec = self.spec;
+        let mut fig = ProbeFigures::default();
+        let dir = out.join("profiles");
+        std::fs::create_dir_all(&dir)?;
+        let window = format!("{:.3}–{end:.3} s", spec.average_from);
+        if state.samples == 0 {
+            fig.warnings.push(format!(
+                "velocity, pressure, temperature and fill degree: no probe sample in the averaging window {window}; run longer or lower probes.average_from"
+            ));
+        }
+
+        let vx = centres(spec.velocity.x_bins);
+        let vel_samples: u64 = state.velocity.iter().map(|b| b[0].count).sum();
+        let mut table = CsvTable::new(&[
+            "x_star",
+            "lab_cross_mean",
+            "lab_cross_std",
+            "lab_down_mean",
+            "lab_down_std",
+            "screw_cross_mean",
+            "screw_cross_std",
+            "screw_down_mean",
+            "screw_down_std",
+            "samples",
+        ]);
+        for (x, b) in vx.iter().zip(&state.velocity) {
+            if b[0].count > 0 {
+                let mut row = vec![*x];
+                for m in b {
+                    row.extend([m.mean, m.std().unwrap_or(0.0)]);
+                }
+                row.push(b[0].count as f64);
+                table.push(row);
+            }
+        }
+        table.write(&dir.join("velocity.csv"))?;
+        if vel_samples > 0 {
+            let column = |c: usize| Profile::of(state.velocity.iter().map(|b| &b[c]));
+            fig.velocity = Some(VelocityFigures {
+                plane_s_d: spec.velocity.plane_s_d,
+                x_bins: vx,
+                lab: FrameProfiles { cross: column(0), down: column(1) },
+                screw: FrameProfiles { cross: column(2), down: column(3) },
+                samples: vel_samples,
+            });
+            if self.info.barrel_speed == 0.0 {
+                fig.warnings
+                    .push("velocity: the screw is at rest, so velocities are in m/s, not normalised by V_b".into());
+            }
+        } else if state.samples > 0 {
+            fig.warnings
+                .push(format!("velocity: no pellet in the slab at s = {} D during {window}", spec.velocity.plane_s_d));
+        }
+
+        let px = centres(spec.pressure.bins);
+        let mut table = CsvTable::new(&["plane_s_d", "x_star", "mean_kpa", "std_kpa", "samples"]);
+        let mut profiles = Vec::new();
+        for (&s, bins) in spec.pressure.planes_s_d.iter().zip(&state.pressure) {
+            for (x, m) in px.iter().zip(bins).filter(|(_, m)| m.count > 0) {
+                table.push(vec![s, *x, m.mean, m.std().unwrap_or(0.0), m.count as f64]);
+            }
+            let p = Profile::of(bins.iter());
+            profiles.push(PressureProfile {
+                plane_s_d: s,
+                x_bins: px.clone(),
+                mean: p.mean,
+                std: p.std,
+                samples: bins.iter().map(|m| m.count).collect(),
+            });
+        }
+        table.write(&dir.join("pressure.csv"))?;
+        if self.barrel_wall.is_none() {
+            fig.warnings.push("pressure_kpa: the scenario has no barrel wall to measure on".into());
+        } else if state.pressure.iter().flatten().any(|m| m.count > 0) {
+            fig.pressure_kpa = Some(profiles);
+        }
+
+        let (tx, ty) = (spec.temperature.x_bins, spec.temperature.y_bins);
+        let (xc, yc) = (centres(tx), centres(ty));
+        let mut table = CsvTable::new(&["x_star", "y_star", "mean_c", "std_c", "samples"]);
+        let mut mean = vec![vec![None; ty]; tx];
+        // (Σ count·mean, Σ count) of the core bins and of the others.
+        let (mut core, mut wall) = ((0.0, 0u64), (0.0, 0u64));
+        for i in 0..tx {
+            for j in 0..ty {
+                let m = &state.temperature[i * ty + j];
+                if m.count == 0 {
+                    continue;
+                }
+                table.push(vec![xc[i], yc[j], m.mean, m.std().unwrap_or(0.0), m.count as f64]);
+                mean[i][j] = Some(m.mean);
+                let in_core = (0.25..=0.75).contains(&xc[i]) && (0.25..=0.75).contains(&yc[j]);
+                let target = if in_core { &mut core } else { &mut wall };
+                target.0 += m.count as f64 * m.mean;
+                target.1 += m.count;
+            }
+        }
+        table.write(&dir.join("temperature.csv"))?;
+        if state.temperature.iter().any(|m| m.count > 0) {
+            fig.temperature_c = Some(TemperatureField {
+                plane_s_d: spec.temperature.plane_s_d,
+                x_bins: xc,
+                y_bins: yc,
+                mean,
+                core_mean: (core.1 > 0).then(|| core.0 / core.1 as f64),
+                wall_mean: (wall.1 > 0).then(|| wall.0 / wall.1 as f64),
+            });
+        }
+
+        let (z0, z1) = self.fill_range();
+        let d = self.info.barrel_diameter;
+        let n = state.fill.len();
+        let s_d: Vec<f64> =
+            (0..n).map(|k| (z0 + (k as f64 + 0.5) * (z1 - z0) / n as f64 - self.info.opening_end) / d).collect();
+        let mut table = CsvTable::new(&["s_d", "fraction"]);
+        for (s, m) in s_d.iter().zip(&state.fill) {
+            table.push(vec![*s, m.mean]);
+        }
+        table.write(&dir.join("fill_degree.csv"))?;
+        if state.samples > 0 {
+            fig.fill_degree = Some(FillDegree { s_d, fraction: state.fill.iter().map(|m| m.mean).collect() });
+        }
+
+        if let (Some(t), Some((_, ny))) = (spec.throat.as_ref(), self.throat_bins()) {
+            let mut table = CsvTable::new(&["z_m", "y_m", "vz_m_s", "vy_m_s", "samples"]);
+            for (k, acc) in state.throat.iter().enumerate().filter(|(_, a)| a[0].count > 0) {
+                let (iz, iy) = (k / ny, k % ny);
+                let z = t.z_range[0] + (iz as f64 + 0.5) * t.bin;
+                let y = t.y_range[0] + (iy as f64 + 0.5) * t.bin;
+                table.push(vec![z, y, acc[0].mean, acc[1].mean, acc[0].count as f64]);
+            }
+            table.write(&dir.join("throat_velocity.csv"))?;
+        }
+
+        self.rtd_figures(&dir, state, &mut fig)?;
+        self.plane_throughputs(state, end, &mut fig);
+        state.throughput.write(&out.join("throughput.csv"))?;
+        Ok(fig)
+    }
+
+    fn rtd_figures(&self, dir: &Path, state: &ProbeState, fig: &mut ProbeFigures) -> std::io::Result<()> {
+        let Some(rtd) = self.spec.rtd.as_ref() else { return Ok(()) };
+        let Some(t0) = state.injected_at else {
+            fig.warnings.push(format!("rtd: the run ended before the tracers were tagged at {} s", rtd.inject_at));
+            return Ok(());
+        };
+        let mut list = Vec::new();
+        for inj in &rtd.injections {
+            let mut table = CsvTable::new(&["plane_s_d", "t_s", "lambda", "F"]);
+            for (k, &s) in rtd.planes_s_d.iter().enumerate() {
+                let z = self.z_of(s);
+                let candidates: Vec<&Tracer> =
+                    state.tracers.iter().filter(|t| t.tag == inj.tag() && t.start_z < z).collect();
+                let times: Vec<f64> =
+                    candidates.iter().map(|t| t.crossed[k]).filter(|c| !c.is_nan()).map(|c| c - t0).collect();
+                let dist = cumulative_rtd(&times);
+                if candidates.is_empty() {
+                    continue;
+                }
+                if times.len() < candidates.len() {
+                    fig.warnings.push(format!(
+                        "rtd {} at s = {s} D: {} of {} tracers crossed before the end; F and the mean use those that did, run longer for the full distribution",
+                        inj.name(),
+                        times.len(),
+                        candidates.len()
+                    ));
+                }
+                if let Some(d) = &dist {
+                    for ((t, l), f) in d.times.iter().zip(&d.lambda).zip(&d.cumulative) {
+                        table.push(vec![s, *t, *l, *f]);
+                    }
+                }
+                list.push(RtdFigure {
+                    injection: inj.name(),
+                    plane_s_d: s,
+                    tracers: candidates.len() as u64,
+                    crossed: times.len() as u64,
+                    mean_residence_time_s: dist.as_ref().map(|d| d.mean),
+                    lambda: dist.as_ref().map_or(Vec::new(), |d| d.lambda.clone()),
+                    f: dist.map_or(Vec::new(), |d| d.cumulative),
+                });
+            }
+            table.write(&dir.join(format!("rtd_{}.csv", inj.name())))?;
+        }
+        fig.rtd = Some(list);
+        Ok(())
+    }
+
+    fn plane_throughputs(&self, state: &ProbeState, end: f64, fig: &mut ProbeFigures) {
+        let rows: Vec<&Vec<f64>> = state.throughput.rows().iter().filter(|r| r[0] >= 0.5 * end).collect();
+        for (k, &s) in self.spec.throughput_planes_s_d.iter().enumerate() {
+            let col = 2 + k;
+            let rates: Vec<f64> =
+                rows.windows(2).map(|w| (w[1][col] - w[0][col]) / (w[1][0] - w[0][0]) * 3600.0).collect();
+            let kg_per_h =
+                screwdem::measure::signal::mean_std(&rates).map(|(mean, std)| crate::run::MeanStd { mean, std });
+            fig.planes.push(PlaneThroughput { plane_s_d: s, kg_per_h });
+        }
+    }
+}

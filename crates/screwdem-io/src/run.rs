@@ -108,6 +108,16 @@ pub struct Summary {
     pub throughput: Option<Throughput>,
     /// Contacts per pellet in the monitored section over the steady window (extruder runs).
     pub coordination: Option<Coordination>,
+    /// Mixing-cup velocity profiles at the velocity plane (extruder runs; see [`crate::probes`]).
+    pub velocity: Option<crate::probes::VelocityFigures>,
+    /// Barrel-top transducer profiles, one per plane.
+    pub pressure_kpa: Option<Vec<crate::probes::PressureProfile>>,
+    /// Cross-channel temperature field at the temperature plane.
+    pub temperature_c: Option<crate::probes::TemperatureField>,
+    /// Cumulative residence time distributions, per injection and plane.
+    pub rtd: Option<Vec<crate::probes::RtdFigure>>,
+    /// Channel fill degree along the screw.
+    pub fill_degree: Option<crate::probes::FillDegree>,
 }
 
 /// Mean and standard deviation over the steady window; `null` when not measurable.
@@ -140,6 +150,8 @@ pub struct Throughput {
     pub darnell_mol_kg_per_h: Option<f64>,
     /// The solid-nut bound ρ_b·N·L_s·A_channel at the same bulk density (kg/h).
     pub solid_nut_kg_per_h: Option<f64>,
+    /// Net flow through each throughput plane over the same window (`throughput.csv`).
+    pub planes: Vec<crate::probes::PlaneThroughput>,
 }
 
 /// Removals of one sink.
@@ -396,6 +408,7 @@ fn extruder_figures(
             spectrum_peak_hz,
             darnell_mol_kg_per_h: plug.map(|p| p.throughput * 3600.0),
             solid_nut_kg_per_h: plug.map(|p| p.solid_nut * 3600.0),
+            planes: Vec::new(),
         }),
         warnings,
     )
@@ -432,6 +445,9 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, progress: impl FnMut(&Progres
     };
     driver.stats.push(stats_row(&sim));
     sample_coordination(scenario, &sim, &mut driver);
+    if let Some(probes) = crate::probes::ProbeGeometry::new(scenario) {
+        driver.probes = probes.initial_state(&sim);
+    }
     if !scenario.output.trajectory_ids.is_empty() {
         trajectory_rows(&sim, &scenario.output.trajectory_ids, &mut driver.trajectory);
     }
@@ -513,6 +529,38 @@ fn frame_resolution(extent: f64) -> screwdem::walls::mesh::Resolution {
     screwdem::walls::mesh::Resolution::new(5f64.to_radians(), 0.025 * extent)
 }
 
+/// The probes' work after step number `step`: tag the tracers when their time comes, check
+/// plane crossings, take a sample in the averaging window, and write due snapshots.
+#[allow(clippy::too_many_arguments)]
+fn probe_step(
+    probes: &crate::probes::ProbeGeometry,
+    out: &Path,
+    sim: &mut Simulation,
+    state: &mut crate::probes::ProbeState,
+    step: u64,
+    probe_every: u64,
+    crossing_every: u64,
+    dt: f64,
+) -> Result<(), RunError> {
+    let spec = probes.spec;
+    if let Some(rtd) = &spec.rtd
+        && state.injected_at.is_none()
+        && sim.time >= rtd.inject_at - 0.5 * dt
+    {
+        probes.inject(sim, state);
+    }
+    if step.is_multiple_of(crossing_every) {
+        probes.check_crossings(sim, state);
+    }
+    if step.is_multiple_of(probe_every) && sim.time >= spec.average_from - 0.5 * dt {
+        probes.sample(sim, state);
+    }
+    if spec.snapshots.get(state.snapshots.len()).is_some_and(|&t| sim.time >= t - 0.5 * dt) {
+        probes.snapshot(out, sim, state).map_err(io_err(&out.join("snapshots")))?;
+    }
+    Ok(())
+}
+
 /// Steps `sim` to `duration`, writing outputs, periodic checkpoints and the summary.
 fn drive(
     scenario: &Scenario,
@@ -532,6 +580,9 @@ fn drive(
     let trajectory_every = every(output.trajectory_interval);
     let vtk_every = output.vtk_interval.map(every);
     let checkpoint_every = output.checkpoint_minutes * 60.0;
+    let probes = crate::probes::ProbeGeometry::new(scenario);
+    let probe_every = probes.as_ref().map_or(u64::MAX, |p| every(p.spec.interval));
+    let crossing_every = every(crate::probes::CROSSING_INTERVAL);
     let save = |sim: &Simulation, driver: &DriverState, wall: f64| -> Result<PathBuf, RunError> {
         let mut d = driver.clone();
         d.wall_time += wall;
@@ -571,6 +622,9 @@ fn drive(
         }
         particle_steps += n;
         let step = sim.steps;
+        if let Some(probes) = &probes {
+            probe_step(probes, out, &mut sim, &mut driver.probes, step, probe_every, crossing_every, dt)?;
+        }
         if !output.trajectory_ids.is_empty() && step.is_multiple_of(trajectory_every) {
             trajectory_rows(&sim, &output.trajectory_ids, &mut driver.trajectory);
         }
@@ -580,6 +634,9 @@ fn drive(
         if step.is_multiple_of(stats_every) {
             driver.stats.push(stats_row(&sim));
             sample_coordination(scenario, &sim, &mut driver);
+            if let Some(probes) = &probes {
+                probes.record_throughput(&sim, &mut driver.probes);
+            }
             let elapsed = started.elapsed().as_secs_f64();
             let removed_mass: f64 = sim.counts.removed_mass.iter().sum();
             let span = sim.time - last_report.0;
@@ -612,7 +669,15 @@ fn drive(
     let total_wall = driver.wall_time + wall_time;
 
     let removed: u64 = sim.counts.removed.iter().sum();
-    let (screw, throughput, mut figure_warnings) = extruder_figures(scenario, &driver.stats, sim.time);
+    let (screw, mut throughput, mut figure_warnings) = extruder_figures(scenario, &driver.stats, sim.time);
+    let probe_figures = match &probes {
+        Some(p) => p.finish(out, &driver.probes, sim.time).map_err(io_err(out))?,
+        None => crate::probes::ProbeFigures::default(),
+    };
+    figure_warnings.extend(probe_figures.warnings);
+    if let Some(t) = throughput.as_mut() {
+        t.planes = probe_figures.planes;
+    }
     let coordination = coordination_figures(scenario, &driver, 0.5 * sim.time);
     if scenario.extruder.is_some() && coordination.is_none() {
         figure_warnings.push(format!(
@@ -656,6 +721,11 @@ fn drive(
         screw,
         throughput,
         coordination,
+        velocity: probe_figures.velocity,
+        pressure_kpa: probe_figures.pressure_kpa,
+        temperature_c: probe_figures.temperature_c,
+        rtd: probe_figures.rtd,
+        fill_degree: probe_figures.fill_degree,
     };
     let summary_path = out.join("summary.json");
     let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");

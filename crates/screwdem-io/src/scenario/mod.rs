@@ -5,12 +5,13 @@ mod extruder;
 mod laws;
 mod messages;
 mod overrides;
+pub mod probes;
 pub mod raw;
 mod resolve;
 mod walls;
 
 pub use error::{KeyPath, ScenarioError, Seg};
-pub use extruder::ExtruderInfo;
+pub use extruder::{ExtruderInfo, FeedThroat};
 pub use messages::did_you_mean;
 pub use overrides::apply_overrides;
 pub use resolve::{

@@ -58,6 +58,8 @@ pub struct RawScenario {
     pub feed: Option<RawFeed>,
     /// Contact heat conduction; without this table temperatures stay fixed.
     pub heat: Option<RawHeat>,
+    /// Measurements of an extruder run (all defaults without this table).
+    pub probes: Option<RawProbes>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -446,4 +448,80 @@ pub struct RawTrajectory {
 pub struct RawVtk {
     /// Interval (s) between frames.
     pub interval: f64,
+}
+
+/// `[probes]` (see `scenario/probes.rs` for units and defaults).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawProbes {
+    /// Sampling interval (s), default a tenth of a screw revolution.
+    pub interval: Option<f64>,
+    /// Start of the averaging window (s), default half the duration.
+    pub average_from: Option<f64>,
+    pub velocity: Option<RawSlab>,
+    pub temperature: Option<RawSlab>,
+    pub pressure: Option<RawPressure>,
+    pub rtd: Option<RawRtd>,
+    pub throughput: Option<RawPlanes>,
+    pub fill: Option<RawBin>,
+    pub throat: Option<RawBin>,
+    /// Times of the snapshot pictures (s).
+    pub snapshots: Option<Vec<f64>>,
+}
+
+/// A mixing-cup slab: plane (s/D), thickness (D) and bins.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSlab {
+    pub plane: Option<f64>,
+    pub thickness: Option<f64>,
+    /// Cross-channel bins of the velocity profile.
+    pub bins: Option<i64>,
+    /// Cross-channel bins of the temperature field.
+    pub x_bins: Option<i64>,
+    /// Depth bins of the temperature field.
+    pub y_bins: Option<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPressure {
+    /// Transducer planes (s/D).
+    pub planes: Option<Vec<f64>>,
+    /// Transducer face diameter (m).
+    pub diameter: Option<f64>,
+    pub bins: Option<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRtd {
+    /// Crossing planes (s/D).
+    pub planes: Option<Vec<f64>>,
+    /// Tagging time (s).
+    pub inject_at: Option<f64>,
+    /// "feed_throat" and/or "screw_channel".
+    pub injections: Option<Vec<String>>,
+    /// Height of the feed-throat layer's centre above the barrel top (D).
+    pub layer_height: Option<f64>,
+    /// Thickness of the feed-throat layer (D).
+    pub layer_thickness: Option<f64>,
+    /// Length of the tagged channel section from s = 0 (D).
+    pub channel_length: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPlanes {
+    /// Planes (s/D).
+    pub planes: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawBin {
+    /// Bin size (D).
+    pub bin: Option<f64>,
+    /// Slab thickness (D), for the throat map.
+    pub thickness: Option<f64>,
 }

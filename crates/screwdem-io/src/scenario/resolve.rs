@@ -179,6 +179,8 @@ pub struct Scenario {
     pub extruder: Option<ExtruderInfo>,
     /// Contact heat conduction, when `[heat]` is given.
     pub heat: Option<HeatModel>,
+    /// Measurements of an extruder run (`[probes]` with its defaults); `None` without an extruder.
+    pub probes: Option<super::probes::ProbeSpec>,
     /// Things that are allowed but probably not meant.
     pub warnings: Vec<String>,
 }
@@ -837,6 +839,14 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
             Some(HeatModel { contact_radius, materials: thermal })
         }
     };
+    let probes = match &extruder_info {
+        Some(info) => Some(super::probes::probes(ctx, raw.probes.as_ref(), info, duration)?),
+        None if raw.probes.is_some() => {
+            return Err(ctx
+                .err(&root.key("probes"), "[probes] measure an extruder run; add an [extruder] or remove this table"));
+        }
+        None => None,
+    };
     let name = raw.name.clone().unwrap_or_else(|| {
         std::path::Path::new(ctx.file).file_stem().map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
     });
@@ -858,6 +868,7 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         feeders,
         extruder: extruder_info,
         heat,
+        probes,
         warnings,
     })
 }

@@ -32,8 +32,7 @@ impl Patch {
     /// Pressure (Pa) from (pellet centre, wall force on the pellet) pairs; pellets outside the
     /// patch are ignored.
     pub fn pressure(&self, loads: impl IntoIterator<Item = (DVec3, DVec3)>) -> f64 {
-        let force: f64 =
-            loads.into_iter().filter(|(x, _)| self.covers(*x)).map(|(_, f)| -f.dot(self.normal)).sum();
+        let force: f64 = loads.into_iter().filter(|(x, _)| self.covers(*x)).map(|(_, f)| -f.dot(self.normal)).sum();
         force / self.area()
     }
 }
