@@ -15,6 +15,7 @@ mod impact;
 mod neighbours;
 mod oblique;
 mod pour;
+mod probes;
 mod readers;
 mod screw;
 mod tangential;

@@ -1,0 +1,174 @@
+//! The extruder probes on inputs with a known answer: a prescribed velocity field through the
+//! mixing-cup bins, a static layer on a transducer patch, and the summary of a short run.
+
+use crate::common::{floor, hooke_history_law, law_table, mass, settings, sphere};
+use screwdem::DVec3;
+use screwdem::domain::Domain;
+use screwdem::measure::pressure::Patch;
+use screwdem::particles::Particles;
+use screwdem::simulation::Simulation;
+use screwdem_io::probes::{ProbeGeometry, ProbeState};
+use screwdem_io::scenario::Scenario;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn preset(name: &str) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(["preset", name]).output().unwrap();
+    assert!(o.status.success());
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("screwdem-probes-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The screw-section preset's pellets moved by a prescribed field, solid-body rotation at
+/// the rate w plus an axial translation U: v = w ẑ × x + U ẑ. For a pellet at radius r, with
+/// C = L/(2π) and ω the screw's rate, the channel components are, in the screw frame
+/// (v − ω ẑ × x = (w − ω) ẑ × x + U ẑ):
+///   cross = [−(w − ω)·r·C + U·r]/√(r² + C²), down = [(w − ω)·r² + U·C]/√(r² + C²),
+/// and in the lab frame the same with ω = 0. Each mixing-cup bin must hold the mean of these
+/// over the pellets of the slab whose x* falls in it, divided by V_b.
+#[test]
+fn mixing_cup_bins_average_a_prescribed_velocity_field() {
+    let scenario = Scenario::parse("screw-section", &preset("screw-section")).unwrap();
+    let mut sim = scenario.build().unwrap();
+    let probes = ProbeGeometry::new(&scenario).expect("an extruder scenario has probes");
+    let info = scenario.extruder.as_ref().unwrap();
+    let spec = scenario.probes.as_ref().unwrap();
+    let omega = -info.screw_rpm * std::f64::consts::TAU / 60.0;
+    let c = info.lead / std::f64::consts::TAU;
+    let (w, u) = (0.3 * omega, 0.05);
+    for k in 0..sim.particles.len() {
+        let x = sim.particles.position[k];
+        sim.particles.velocity[k] = w * DVec3::new(-x.y, x.x, 0.0) + u * DVec3::Z;
+    }
+    let mut state: ProbeState = probes.initial_state(&sim);
+    probes.sample(&sim, &mut state);
+
+    // Oracle: the closed forms above, binned by x* computed from the flight geometry directly.
+    let bins = spec.velocity.x_bins;
+    let z_plane = info.opening_end + spec.velocity.plane_s_d * info.barrel_diameter;
+    let b = info.axial_flight_width;
+    let pitch = info.lead / info.starts as f64;
+    let mut expected = vec![[0.0f64; 4]; bins];
+    let mut counts = vec![0usize; bins];
+    for x in &sim.particles.position {
+        let r = x.truncate().length();
+        if (x.z - z_plane).abs() > 0.5 * spec.velocity.thickness || r >= 0.5 * info.barrel_diameter {
+            continue;
+        }
+        // The screw is at angle 0 at t = 0: flight 0's centre helix is z = C·θ.
+        let theta = x.y.atan2(x.x);
+        let from_advancing = (x.z - c * theta - 0.5 * b).rem_euclid(pitch);
+        if from_advancing > pitch - b {
+            continue;
+        }
+        let x_star = from_advancing / (pitch - b);
+        let bin = ((x_star * bins as f64) as usize).min(bins - 1);
+        let norm = (r * r + c * c).sqrt();
+        let components = |rel: f64| [(-rel * r * c + u * r) / norm, (rel * r * r + u * c) / norm];
+        let [lc, ld] = components(w);
+        let [sc, sd] = components(w - omega);
+        for (e, v) in expected[bin].iter_mut().zip([lc, ld, sc, sd]) {
+            *e += v / info.barrel_speed;
+        }
+        counts[bin] += 1;
+    }
+    assert!(counts.iter().filter(|&&n| n > 0).count() >= bins - 1, "the slab spans the channel: {counts:?}");
+    for k in 0..bins {
+        assert_eq!(state.velocity[k][0].count as usize, counts[k], "bin {k}");
+        for c in 0..4 {
+            if counts[k] > 0 {
+                let want = expected[k][c] / counts[k] as f64;
+                let got = state.velocity[k][c].mean;
+                assert!((got - want).abs() < 1e-12, "bin {k} component {c}: {got} vs {want}");
+            }
+        }
+    }
+}
+
+/// A square layer of resting pellets on a floor: a transducer patch in the floor reads the
+/// weight of the pellets whose centres it covers over its area, to 0.1 %, through the wall
+/// forces the simulation reports (not a synthetic input).
+#[test]
+fn pressure_patch_reads_a_static_layer() {
+    let radius = 1.5e-3;
+    let spacing = 4.0 * radius;
+    let mut spheres = Vec::new();
+    for i in -3..=3 {
+        for k in -3..=3 {
+            spheres.push(sphere(DVec3::new(i as f64 * spacing, radius * 0.999, k as f64 * spacing), DVec3::ZERO, radius));
+        }
+    }
+    let mut s = settings(2e-5, 0.5e-3, Domain::default());
+    s.gravity = DVec3::new(0.0, -9.81, 0.0);
+    let mut particles = Particles::default();
+    spheres.iter().for_each(|p| {
+        particles.push(*p);
+    });
+    // A dashpot (restitution 0.3) brings the layer to rest; Walton–Braun would ring elastically
+    // on its unloading branch.
+    let law = hooke_history_law(375.0, mass(radius), 0.3, 0.29);
+    let mut sim = Simulation::new(s, law_table(law), vec![floor()], Vec::new(), particles, 1).unwrap();
+    for _ in 0..20_000 {
+        sim.step().unwrap();
+    }
+    let max_speed = sim.particles.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
+    assert!(max_speed < 1e-6, "the layer is at rest: {max_speed} m/s");
+    // A patch of radius 1.5 spacings covers the 3 × 3 centre pellets (the diagonal ones lie
+    // √2 spacings out, the next ring 2).
+    let patch = Patch { centre: DVec3::ZERO, normal: -DVec3::Y, radius: 1.5 * spacing };
+    let covered = sim.particles.position.iter().filter(|x| patch.covers(**x)).count();
+    assert_eq!(covered, 9, "the 3 × 3 pellets nearest the centre");
+    let p = &sim.particles;
+    let loads: Vec<(DVec3, DVec3)> = sim.wall_forces_on_particles(0).map(|(k, f)| (p.position[k], f)).collect();
+    assert_eq!(loads.len(), spheres.len(), "every pellet touches the floor");
+    let expected = covered as f64 * mass(radius) * 9.81 / patch.area();
+    let got = patch.pressure(loads);
+    assert!((got / expected - 1.0).abs() < 1e-3, "{got} Pa vs {expected} Pa");
+}
+
+/// A short run of the paper's machine fills every probe field of the summary or sets it to
+/// null with a warning, and writes the profile files.
+#[test]
+fn short_extruder_run_reports_every_probe() {
+    let dir = scratch("run");
+    let out = dir.join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_screwdem"))
+        .args(["run", "--preset", "screw-section", "--quiet", "--out"])
+        .arg(&out)
+        .args(["--set", "time.duration=0.06", "--set", "probes.interval=0.006", "--set", "output.interval=0.006"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let velocity = &summary["velocity"];
+    assert_eq!(velocity["x_bins"].as_array().unwrap().len(), 10);
+    for frame in ["lab", "screw"] {
+        for component in ["cross", "down"] {
+            let means = velocity[frame][component]["mean"].as_array().unwrap();
+            assert!(means.iter().filter(|m| m.is_f64()).count() >= 8, "{frame} {component}: {means:?}");
+        }
+    }
+    let pressure = summary["pressure_kpa"].as_array().expect("pressure profiles");
+    assert_eq!(pressure.len(), 1, "a periodic section has one transducer, mid-section");
+    let temperature = &summary["temperature_c"];
+    assert_eq!(temperature["mean"].as_array().unwrap().len(), 10);
+    assert!(temperature["core_mean"].is_f64());
+    let fill = &summary["fill_degree"];
+    let fractions = fill["fraction"].as_array().unwrap();
+    let mean_fill = fractions.iter().map(|f| f.as_f64().unwrap()).sum::<f64>() / fractions.len() as f64;
+    // The preset fills the channel to 0.55 of a 0.55 bulk packing: about 0.30 of its volume.
+    assert!((mean_fill - 0.30).abs() < 0.05, "mean fill degree {mean_fill}");
+    assert!(summary["rtd"].is_null(), "a periodic section has no tracer inflow");
+    for file in ["velocity.csv", "pressure.csv", "temperature.csv", "fill_degree.csv"] {
+        assert!(out.join("profiles").join(file).is_file(), "{file}");
+    }
+    assert!(out.join("snapshots/index.csv").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}
