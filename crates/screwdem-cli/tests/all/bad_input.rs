@@ -1,7 +1,7 @@
 //! Bad input never panics and is refused with a message that names the key, its place in the
 //! file and what would be valid.
 //!
-//! The corpus `tests/bad/NN-name.toml` holds small scenarios with one mistake each. Their
+//! The corpus `tests/bad/NN-name.toml` (NNN- from 100) holds small scenarios with one mistake each. Their
 //! leading comment lines say what `screwdem check FILE` must print:
 //!
 //! - `# expect: FRAGMENT` (first line): a fragment the message must contain;
@@ -76,8 +76,8 @@ fn corpus_has_at_least_40_files() {
         let name = f.path.file_name().unwrap().to_string_lossy();
         let (number, rest) = name.split_once('-').unwrap_or(("", ""));
         assert!(
-            number.len() == 2 && number.bytes().all(|b| b.is_ascii_digit()) && !rest.is_empty(),
-            "corpus files are named NN-short-name.toml: {name}"
+            (2..=3).contains(&number.len()) && number.bytes().all(|b| b.is_ascii_digit()) && !rest.is_empty(),
+            "corpus files are named NN-short-name.toml (or NNN-): {name}"
         );
     }
 }
