@@ -58,7 +58,8 @@ lammps_chute() { # RANKS LOG
     -var steps "$chute_steps" -var every "$every" -log none -screen "$2" >/dev/null)
 }
 ours_chute() { # THREADS DIR
-  "$bin" run "$work/chute.toml" --out "$2" --threads "$1" --quiet --force >/dev/null
+  "$bin" run "$work/chute.toml" --out "$2" --threads "$1" --quiet --force >/dev/null 2>"$work/ours.err" ||
+    { cat "$work/ours.err"; exit 1; }
 }
 declare -A ratio
 for n in 1 2; do
@@ -101,17 +102,18 @@ s0, s1 = steps[0], steps[-1]
 trend_l = (lmp[s1] - lmp[s0]) / lmp[s0]
 trend_o = (ours[s1] - ours[s0]) / ours[s0]
 print(f"KE change over the run: LAMMPS {trend_l:+.3%}, screwdem {trend_o:+.3%}")
-# Same physics: every sample within 0.5 % and the change over the run within a quarter of
-# LAMMPS's change plus 0.1 % of KE (a 1 % change in gravity, friction or damping moves the flow
-# by more than that over the segment).
-ok = worst <= 5e-3 and abs(trend_o - trend_l) <= 0.25 * abs(trend_l) + 1e-3
+# Same physics: every sample within 0.1 % and the change over the run within a quarter of
+# LAMMPS's change plus 0.03 % of KE. The flow starts steady, so its KE drifts slowly (+0.35 %
+# in 2000 steps); the two codes agree to ~6e-5. A chute 1 degree steeper adds ~+0.07 % over
+# 2000 steps, frictionless grains or gravity along the wrong axis change it by percents.
+ok = worst <= 1e-3 and abs(trend_o - trend_l) <= 0.25 * abs(trend_l) + 3e-4
 print(f"kinetic energy trend: {'same' if ok else 'DIFFERENT'} (largest relative difference {worst:.2e})")
 EOF
 
 # ---- periodic screw ---------------------------------------------------------------------------
 echo
 scenario="$root/bench/screw/screw-periodic.toml"
-"$bin" run "$scenario" --out "$work/screw-0" --threads 2 --quiet --force --set time.duration=4.7e-5 >/dev/null
+"$bin" run "$scenario" --out "$work/screw-0" --threads 2 --quiet --force --set time.duration=4.7e-5 >/dev/null 2>&1
 lead=0.0508
 zmax=$(python3 -c "print(10 * $lead)")
 python3 bench/screw/to_liggghts.py data "$work/screw-0/vtk/particles_00000.vtp" "$work/screw.data" --zmax "$zmax"
@@ -122,9 +124,10 @@ echo "== periodic screw, 2 cores: $pellets pellets, 10 leads, 60 rpm, $screw_ste
 (cd "$work" && mpirun -np 2 liggghts -in "$root/bench/screw/in.screw.liggghts" -var data "$work/screw.data" \
   -var stl "$work/screw.stl" -var steps "$screw_steps" -var every 1000 -log none -screen "$work/liggghts.log" >/dev/null)
 lr=$(peer_rate "$work/liggghts.log")
-echo "LIGGGHTS 2 ranks:   $(printf '%.3e' "$lr") particle-steps/s ($(grep -a -c . "$work/liggghts.log" >/dev/null; grep -a -m1 '^Loop time' "$work/liggghts.log"))"
+echo "LIGGGHTS 2 ranks:   $(printf '%.3e' "$lr") particle-steps/s"
 "$bin" run "$scenario" --out "$work/screw-ours" --threads 2 --quiet --force \
-  --set time.duration="$(python3 -c "print($screw_steps * 4.7e-5)")" >/dev/null
+  --set time.duration="$(python3 -c "print($screw_steps * 4.7e-5)")" >/dev/null 2>"$work/ours.err" ||
+  { cat "$work/ours.err"; exit 1; }
 our=$(our_rate "$work/screw-ours")
 echo "screwdem 2 threads: $(printf '%.3e' "$our") particle-steps/s"
 ratio[screw-2core]=$(python3 -c "print(f'{$our / $lr:.3f}')")

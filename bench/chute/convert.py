@@ -3,6 +3,9 @@
 
 Usage: bench/chute/convert.py [DATA] [--out FILE] [--steps N] [--limit N] [--stats-every N]
 
+--limit N keeps the N lowest moving spheres (a dense layer on the base) and the whole base,
+for quick tests.
+
 DATA defaults to ../shared/bench/data.chute relative to the repository root. The scenario is
 written to --out (default: standard output). Units: LAMMPS `units lj` numbers are used 1:1 as
 screwdem's SI numbers (length 1 = 1 m, mass 1 = 1 kg, time 1 = 1 s), so every figure below is
@@ -152,12 +155,13 @@ def main():
     ap.add_argument("--steps", type=int, default=1000, help="steps to run (default 1000)")
     ap.add_argument("--stats-every", type=int, default=100, help="steps between stats.csv rows (default 100)")
     ap.add_argument(
-        "--limit", type=int, help="keep only the first N moving particles (by LAMMPS id) and the whole base"
+        "--limit", type=int, help="keep only the N lowest moving particles (a dense layer on the base) and the whole base"
     )
     args = ap.parse_args()
     box, atoms = read_data(args.data)
     if args.limit is not None:
-        keep = [i for i in sorted(atoms) if atoms[i]["type"] == 1][: args.limit]
+        mobile = [i for i in sorted(atoms) if atoms[i]["type"] == 1]
+        keep = sorted(sorted(mobile, key=lambda i: (atoms[i]["x"][2], i))[: args.limit])
         keep += [i for i in sorted(atoms) if atoms[i]["type"] != 1]
         atoms = {i: atoms[i] for i in keep}
     text = scenario(box, atoms, args.steps, args.stats_every, args.data)
