@@ -428,22 +428,47 @@ fn vtk_frames_of_known_particles_match_the_run() {
     }
 }
 
-/// The periodic screw section (a rotating screw and a fixed barrel, thousands of pellets), read
-/// by VTK: each particle frame has the pellets stats.csv counts at that time, with the fields of
-/// every frame, unique ids, finite values inside the barrel; each geometry frame is triangles of
-/// the screw and the barrel, the barrel the same in every frame and the screw turned rigidly
-/// about z by −2πN/60·t (clockwise seen from +z), point for point.
+/// The periodic screw section (a turning screw and a fixed barrel, pre-filled with thousands of
+/// pellets), read by VTK: see [`check_turning_screw_run`]; every pellet lies inside the barrel.
 #[test]
-fn vtk_frames_of_the_turning_screw_match_the_run() {
+fn vtk_frames_of_the_screw_section_match_the_run() {
     let Some(python) = vtk_python() else {
         return missing("a Python with the `vtk` package", VTK_INSTALL);
     };
+    let frames = check_turning_screw_run(&python, "screw-section", 2);
+    assert!(frames.iter().all(|f| f.len() > 1000), "the channel is pre-filled: {:?}", frames.iter().map(Vec::len));
+    // The preset's machine (scenarios/screw-section.toml): barrel radius 25.4 mm, pellets 1.5 mm.
+    for p in frames.iter().flatten() {
+        let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
+        assert!(r + 0.0015 < 0.0254 + 1e-4, "a pellet outside the barrel at {p:?}");
+    }
+}
+
+/// The paper's whole extruder (screw, barrel with hopper, back wall), flood fed from empty, read
+/// by VTK: see [`check_turning_screw_run`]; the first frame has no pellet at all (a file of
+/// zero points, every field present and empty), the next ones the fed pellets.
+#[test]
+fn vtk_frames_of_the_extruder_match_the_run() {
+    let Some(python) = vtk_python() else {
+        return missing("a Python with the `vtk` package", VTK_INSTALL);
+    };
+    let frames = check_turning_screw_run(&python, "moysey2005-open", 3);
+    assert!(frames[0].is_empty() && frames[1..].iter().all(|f| f.len() > 100), "{:?}", frames.iter().map(Vec::len));
+}
+
+/// Runs `preset` for 10 ms with a frame every 5 ms and reads every file with VTK: each particle
+/// frame has as many pellets as stats.csv counts at that time, with every field, unique ids,
+/// the feed radius, finite values and Σ coordination = 2·pair + wall contacts; each geometry
+/// frame is triangles of the `walls` walls, the same triangles every frame, one wall (the screw)
+/// turned rigidly about z by −2πN/60·t (clockwise seen from +z) point for point, the others
+/// fixed. Returns the pellet centres of each frame.
+fn check_turning_screw_run(python: &Path, preset: &str, walls: i64) -> Vec<Vec<[f64; 3]>> {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let o = screwdem(&[
         "run",
         "--preset",
-        "screw-section",
+        preset,
         "--out",
         out.to_str().unwrap(),
         "--quiet",
@@ -454,55 +479,58 @@ fn vtk_frames_of_the_turning_screw_match_the_run() {
         "--set",
         "output.vtk.interval=0.005",
     ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let vtk = read_vtk(&python, &out);
+    assert!(o.status.success(), "{preset}: {}", stderr(&o));
+    let vtk = read_vtk(python, &out);
     let (sh, stats) = csv_table(&out.join("stats.csv"));
     let t_col = column(&sh, "time_s");
     let times: Vec<f64> = stats.iter().map(|r| r[t_col]).collect();
-    assert_eq!(times.len(), 3, "frames and stats rows at steps 0, 106 and 212: {times:?}");
+    assert_eq!(times.len(), 3, "{preset}: frames and stats rows at steps 0, 106 and 212: {times:?}");
     let frames = check_collections(&vtk, &times);
+    let scenario = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
+    let setting = |key: &str| -> f64 {
+        let line = scenario.lines().find(|l| l.trim_start().starts_with(key)).unwrap_or_else(|| panic!("no {key}"));
+        line.split('=').nth(1).unwrap().split('#').next().unwrap().trim().parse().unwrap()
+    };
+    let (rpm, pellet_radius) = (setting("screw_rpm"), setting("radius"));
 
-    // The preset's machine (scenarios/screw-section.toml).
-    let (barrel_radius, pellet_radius, rpm) = (0.0254, 0.0015, 100.0);
+    let mut centres = Vec::new();
     let mut geometry = Vec::new();
     for (k, (t, particles_file, geometry_file)) in frames.iter().enumerate() {
+        let what = format!("{preset} {particles_file}");
         let file = &vtk["files"][particles_file];
         let n = stats[k][column(&sh, "particles")] as usize;
-        assert!(n > 1000, "{particles_file}: the channel is pre-filled ({n} pellets)");
-        let data = check_particle_frame(file, particles_file, n);
+        let data = check_particle_frame(file, &what, n);
         let ids: BTreeSet<i64> = i64s(&data["id"]["values"]).into_iter().collect();
-        assert_eq!(ids.len(), n, "{particles_file}: unique ids");
-        assert!(f64s(&data["radius"]["values"]).iter().all(|&r| r == pellet_radius), "{particles_file}: radii");
+        assert_eq!(ids.len(), n, "{what}: unique ids");
+        assert!(f64s(&data["radius"]["values"]).iter().all(|&r| r == pellet_radius), "{what}: radii {pellet_radius}");
         let coordination = i64s(&data["coordination"]["values"]);
-        assert!(coordination.iter().all(|&c| c >= 0), "{particles_file}");
+        assert!(coordination.iter().all(|&c| c >= 0), "{what}");
         assert_eq!(
             coordination.iter().sum::<i64>(),
             2 * stats[k][column(&sh, "pair_contacts")] as i64 + stats[k][column(&sh, "wall_contacts")] as i64,
-            "{particles_file}: Σ coordination = 2·pair contacts + wall contacts of stats.csv"
+            "{what}: Σ coordination = 2·pair contacts + wall contacts of stats.csv"
         );
         for field in ["radius", "temperature_c", "force_magnitude"] {
-            assert!(
-                f64s(&data[field]["values"]).iter().all(|x| x.is_finite() && *x >= 0.0),
-                "{particles_file}: {field}"
-            );
+            assert!(f64s(&data[field]["values"]).iter().all(|x| x.is_finite() && *x >= 0.0), "{what}: {field}");
         }
         for field in ["velocity", "angular_velocity"] {
-            assert!(vec3s(&data[field]["values"]).iter().flatten().all(|x| x.is_finite()), "{particles_file}: {field}");
+            assert!(vec3s(&data[field]["values"]).iter().flatten().all(|x| x.is_finite()), "{what}: {field}");
         }
         if k == 0 {
-            assert!(vec3s(&data["velocity"]["values"]).iter().flatten().all(|&x| x == 0.0), "released at rest");
+            assert!(vec3s(&data["velocity"]["values"]).iter().flatten().all(|&x| x == 0.0), "{what}: at rest");
         }
-        for p in vec3s(&file["coordinates"]) {
-            let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
-            assert!(r + pellet_radius < barrel_radius + 1e-4, "{particles_file}: a pellet outside the barrel at {p:?}");
-        }
-        geometry.push((*t, check_geometry_frame(&vtk["files"][geometry_file], geometry_file, 2)));
+        let points = vec3s(&file["coordinates"]);
+        assert!(points.iter().flatten().all(|x| x.is_finite()), "{what}: finite centres");
+        centres.push(points);
+        geometry.push((*t, check_geometry_frame(&vtk["files"][geometry_file], geometry_file, walls)));
     }
 
     let (_, (wall0, points0)) = &geometry[0];
+    let present: BTreeSet<i64> = wall0.iter().copied().collect();
+    assert_eq!(present.len() as i64, walls, "{preset}: every wall is drawn");
     let mut turned = BTreeSet::new();
     for (t, (wall, points)) in &geometry[1..] {
-        assert_eq!(wall, wall0, "the same triangles every frame");
+        assert_eq!(wall, wall0, "{preset}: the same triangles every frame");
         let angle = -2.0 * std::f64::consts::PI * rpm / 60.0 * t;
         let (sin, cos) = angle.sin_cos();
         let mut moved = BTreeMap::new();
@@ -511,25 +539,24 @@ fn vtk_frames_of_the_turning_screw_match_the_run() {
             let rotated = [cos * p[0] - sin * p[1], sin * p[0] + cos * p[1], p[2]];
             let still = p == q;
             let turned_right = (0..3).all(|c| (rotated[c] - q[c]).abs() < 1e-12);
-            assert!(still || turned_right, "t = {t}: wall {w} point {p:?} went to {q:?}, not {rotated:?}");
+            assert!(still || turned_right, "{preset} t = {t}: wall {w} point {p:?} went to {q:?}, not {rotated:?}");
             *moved.entry(w).or_insert(0usize) += usize::from(!still);
         }
-        let walls: BTreeSet<i64> = wall.iter().copied().collect();
-        assert_eq!(walls.len(), 2, "screw and barrel");
         for (w, count) in &moved {
             let points_of_wall = 3 * wall.iter().filter(|&&x| x == *w).count();
             // Points on the axis stay put under the turn; a wall either turns (nearly all its
             // points move) or stands still.
             assert!(
                 *count == 0 || *count > points_of_wall * 9 / 10,
-                "t = {t}: wall {w} moved {count} of {points_of_wall} points"
+                "{preset} t = {t}: wall {w} moved {count} of {points_of_wall} points"
             );
             if *count > 0 {
                 turned.insert(*w);
             }
         }
     }
-    assert_eq!(turned.len(), 1, "exactly one wall (the screw) turns: {turned:?}");
+    assert_eq!(turned.len(), 1, "{preset}: exactly one wall (the screw) turns: {turned:?}");
+    centres
 }
 
 /// report.html of a short run, rendered by headless Chromium: the page loads (its DOM has the
