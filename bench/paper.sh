@@ -2,8 +2,8 @@
 # The paper's open-discharge case (preset moysey2005-open) timed from a filled state.
 #
 # Usage: bench/paper.sh [THREADS]            (default 2)
-#   PAPER_FILL_S=1.5    simulated seconds of filling before the timed segment (cached)
-#   PAPER_SEGMENT_S=0.2 simulated seconds timed
+#   PAPER_FILL_S=1.0    simulated seconds of filling before the timed segment (cached)
+#   PAPER_SEGMENT_S=0.1 simulated seconds timed
 #   PAPER_FULL=1        instead: the whole 20 s run from an empty machine, timed end to end
 #
 # Method: the fill (t = 0 .. PAPER_FILL_S, the hopper and throat full, pellets entering the
@@ -16,8 +16,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 threads="${1:-2}"
-fill="${PAPER_FILL_S:-1.5}"
-segment="${PAPER_SEGMENT_S:-0.2}"
+fill="${PAPER_FILL_S:-1.0}"
+segment="${PAPER_SEGMENT_S:-0.1}"
 target_dir="${CARGO_TARGET_DIR:-target}"
 cargo build --release -q -p screwdem-cli
 bin="$target_dir/release/screwdem"

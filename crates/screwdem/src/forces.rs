@@ -21,7 +21,8 @@ fn reduced_mass(p: &Particles, i: usize, j: usize) -> f64 {
     }
 }
 
-/// Evaluates all candidate pairs into `pairs.output`, updating histories.
+/// Evaluates all candidate pairs into `pairs.output`, updating histories. Only the slots of
+/// touching pairs (`pairs.touching`) are written; the others keep stale values.
 ///
 /// Overlap α = R_i + R_j − |d|, normal n = d/|d| with d the minimum-image x_i − x_j. The contact
 /// point lies at mid-overlap, at lever arms l_i = R_i − α/2 and l_j = R_j − α/2 (l_i + l_j = |d|,
@@ -50,11 +51,11 @@ pub fn pair_forces(
             let radius_sum = p.radius[a] + p.radius[b];
             let dist_sq = d.length_squared();
             if dist_sq >= radius_sum * radius_sum {
+                // Not touching: the output slot is left as it is and skipped by the gather.
                 if *touch {
                     *hist = ContactHistory::default();
                     *touch = false;
                 }
-                *out = PairOutput::default();
                 return;
             }
             *touch = true;

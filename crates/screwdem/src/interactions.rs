@@ -116,14 +116,18 @@ impl PairContacts {
     }
 
     /// Sum of the pair forces, torques and heat flows acting on particle slot `s`, in a fixed
-    /// order.
+    /// order (touching pairs only).
     #[inline]
     pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
         let mut f = DVec3::ZERO;
         let mut t = DVec3::ZERO;
         let mut q = 0.0;
         for &r in &self.refs[self.offsets[s] as usize..self.offsets[s + 1] as usize] {
-            let out = &self.output[(r >> 1) as usize];
+            let k = (r >> 1) as usize;
+            if !self.touching[k] {
+                continue;
+            }
+            let out = &self.output[k];
             if r & 1 == 0 {
                 f += out.force;
                 t += out.torque_i;

@@ -434,32 +434,37 @@ impl Simulation {
         let p = &self.particles;
         let domain = &self.settings.domain;
         let sinks = &self.sinks;
-        let flagged: Vec<(usize, Removal)> = (0..p.len())
+        // One pass over the particles: those to remove (in slot order), and the largest
+        // displacement since the last rebuild, infinite when some particle's state is no longer
+        // finite.
+        let reference = &self.ws.reference;
+        const CHUNK: usize = 2048;
+        let n = p.len();
+        let chunks: Vec<(Vec<(usize, Removal)>, f64)> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
-            .with_min_len(1024)
-            .filter_map(|s| {
-                let x = p.position[s];
-                if let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(x))) {
-                    Some((s, Removal::Sink(k)))
-                } else if domain.escaped(x) {
-                    Some((s, Removal::Escaped))
-                } else {
-                    None
+            .map(|chunk| {
+                let mut flagged = Vec::new();
+                let mut max_disp_sq: f64 = 0.0;
+                for s in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
+                    let x = p.position[s];
+                    if !sinks.is_empty()
+                        && let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(x)))
+                    {
+                        flagged.push((s, Removal::Sink(k)));
+                    } else if domain.escaped(x) {
+                        flagged.push((s, Removal::Escaped));
+                    }
+                    if s < reference.len() {
+                        let finite = x.is_finite() && p.velocity[s].is_finite() && p.angular_velocity[s].is_finite();
+                        let d = if finite { (x - reference[s]).length_squared() } else { f64::INFINITY };
+                        max_disp_sq = max_disp_sq.max(d);
+                    }
                 }
+                (flagged, max_disp_sq)
             })
             .collect();
-        // One pass: the largest displacement since the last rebuild, infinite when some
-        // particle's state is no longer finite.
-        let reference = &self.ws.reference;
-        let max_disp_sq = (0..p.len().min(reference.len()))
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|s| {
-                let finite =
-                    p.position[s].is_finite() && p.velocity[s].is_finite() && p.angular_velocity[s].is_finite();
-                if finite { (p.position[s] - reference[s]).length_squared() } else { f64::INFINITY }
-            })
-            .reduce(|| 0.0, f64::max);
+        let max_disp_sq = chunks.iter().map(|c| c.1).fold(0.0, f64::max);
+        let flagged: Vec<(usize, Removal)> = chunks.into_iter().flat_map(|c| c.0).collect();
         if max_disp_sq == f64::INFINITY
             && let Some(s) = (0..p.len()).find(|&s| {
                 !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite())

@@ -112,6 +112,8 @@ impl CellGrid {
         let x = cell % self.dims[0];
         let y = (cell / self.dims[0]) % self.dims[1];
         let z = cell / (self.dims[0] * self.dims[1]);
+        // Wrapping can only list a cell twice along a periodic axis of fewer than 3 cells.
+        let may_repeat = (0..3).any(|a| self.periodic[a] && self.dims[a] < 3);
         let wrap = |v: isize, a: usize| -> Option<usize> {
             let n = self.dims[a] as isize;
             if self.periodic[a] {
@@ -129,7 +131,7 @@ impl CellGrid {
                 for dx in -1..=1 {
                     let Some(cx) = wrap(x as isize + dx, 0) else { continue };
                     let c = (cz * self.dims[1] + cy) * self.dims[0] + cx;
-                    if !out.contains(&c) {
+                    if !may_repeat || !out.contains(&c) {
                         out.push(c);
                     }
                 }
@@ -174,8 +176,14 @@ pub fn pairs_from_grid(
             let mut local = Vec::new();
             let mut stencil = Vec::with_capacity(27);
             let mut found = Vec::new();
+            let mut stencil_of = usize::MAX;
             for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
-                grid.stencil(grid.cell_of[i] as usize, &mut stencil);
+                // Particles sorted by cell share their stencil with the previous one.
+                let cell = grid.cell_of[i] as usize;
+                if cell != stencil_of {
+                    grid.stencil(cell, &mut stencil);
+                    stencil_of = cell;
+                }
                 found.clear();
                 for &c in &stencil {
                     let members = &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
