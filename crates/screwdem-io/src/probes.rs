@@ -42,6 +42,10 @@ use std::path::Path;
 /// residence times through 1 D at the paper's speeds.
 pub const CROSSING_INTERVAL: f64 = 2e-3;
 
+/// Depth (in D) below the barrel top within which pellet centres count for a transducer: 0.1 D
+/// (5 mm in the paper's machine, more than a pellet diameter).
+const PATCH_DEPTH_D: f64 = 0.1;
+
 /// One tagged pellet.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Tracer {
@@ -214,7 +218,9 @@ impl<'a> ProbeGeometry<'a> {
             for (k, &s) in spec.pressure.planes_s_d.iter().enumerate() {
                 let centre = DVec3::new(0.0, rb, self.z_of(s));
                 let Some(x_star) = frame.cross_channel(centre) else { continue };
-                let patch = Patch { centre, normal: DVec3::Y, radius };
+                // Pellets touching the barrel top have centres a pellet radius below it.
+                let patch =
+                    Patch { centre, normal: DVec3::Y, radius, depth: PATCH_DEPTH_D * self.info.barrel_diameter };
                 let kpa = patch.pressure(loads.iter().copied()) / 1e3;
                 state.pressure[k][bin(x_star, spec.pressure.bins)].add(kpa);
             }

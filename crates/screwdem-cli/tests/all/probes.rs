@@ -101,7 +101,11 @@ fn pressure_patch_reads_a_static_layer() {
     let mut spheres = Vec::new();
     for i in -3..=3 {
         for k in -3..=3 {
-            spheres.push(sphere(DVec3::new(i as f64 * spacing, radius * 0.999, k as f64 * spacing), DVec3::ZERO, radius));
+            spheres.push(sphere(
+                DVec3::new(i as f64 * spacing, radius * 0.999, k as f64 * spacing),
+                DVec3::ZERO,
+                radius,
+            ));
         }
     }
     let mut s = settings(2e-5, 0.5e-3, Domain::default());
@@ -121,7 +125,7 @@ fn pressure_patch_reads_a_static_layer() {
     assert!(max_speed < 1e-6, "the layer is at rest: {max_speed} m/s");
     // A patch of radius 1.5 spacings covers the 3 × 3 centre pellets (the diagonal ones lie
     // √2 spacings out, the next ring 2).
-    let patch = Patch { centre: DVec3::ZERO, normal: -DVec3::Y, radius: 1.5 * spacing };
+    let patch = Patch { centre: DVec3::ZERO, normal: -DVec3::Y, radius: 1.5 * spacing, depth: 2.0 * radius };
     let covered = sim.particles.position.iter().filter(|x| patch.covers(**x)).count();
     assert_eq!(covered, 9, "the 3 × 3 pellets nearest the centre");
     let p = &sim.particles;

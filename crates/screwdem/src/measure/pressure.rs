@@ -2,19 +2,23 @@
 //!
 //! The pellets press on the wall with the opposite of the wall's force F on them. The patch
 //! reads p = Σ (−F_k)·n / (π a²) over the pellets k whose centres project onto the patch
-//! disc along its normal n (unit, from the pellets into the wall), a being the patch radius.
+//! disc along its normal n (unit, from the pellets into the wall), a being the patch radius,
+//! and lie within `depth` of the face (so that pellets touching the wall elsewhere along the
+//! normal line, e.g. at the bottom of the barrel under a top transducer, do not count).
 //! On the curved barrel a 6 mm patch spans ±7° of the 50.8 mm bore, so the normal component
 //! differs from the radial one by under 1 %.
 
 use glam::DVec3;
 
 /// A circular patch of radius `radius` (m) centred at `centre` on a wall whose inward normal
-/// (from the pellets into the wall) is `normal`.
+/// (from the pellets into the wall) is `normal`; pellet centres up to `depth` (m) from the face
+/// count.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Patch {
     pub centre: DVec3,
     pub normal: DVec3,
     pub radius: f64,
+    pub depth: f64,
 }
 
 impl Patch {
@@ -23,10 +27,12 @@ impl Patch {
         std::f64::consts::PI * self.radius * self.radius
     }
 
-    /// Whether a pellet centred at `x` presses on the patch: the centre projects into the disc.
+    /// Whether a pellet centred at `x` presses on the patch: the centre projects into the disc
+    /// and lies within `depth` of the face.
     pub fn covers(&self, x: DVec3) -> bool {
         let d = x - self.centre;
-        (d - d.dot(self.normal) * self.normal).length_squared() <= self.radius * self.radius
+        let along = d.dot(self.normal);
+        along.abs() <= self.depth && (d - along * self.normal).length_squared() <= self.radius * self.radius
     }
 
     /// Pressure (Pa) from (pellet centre, wall force on the pellet) pairs; pellets outside the
@@ -46,7 +52,7 @@ mod tests {
     /// the pellets whose centres lie within its radius and reads n·W/(π a²).
     #[test]
     fn reads_the_weight_of_the_pellets_it_covers() {
-        let patch = Patch { centre: DVec3::new(0.0, 0.0, 0.0), normal: -DVec3::Y, radius: 0.0071 };
+        let patch = Patch { centre: DVec3::new(0.0, 0.0, 0.0), normal: -DVec3::Y, radius: 0.0071, depth: 0.003 };
         let (spacing, weight) = (0.005, 1.3e-4);
         let mut loads = Vec::new();
         let mut inside = 0;
@@ -61,6 +67,9 @@ mod tests {
         }
         assert_eq!(inside, 9, "the 3 × 3 pellets nearest the centre");
         let expected = inside as f64 * weight / patch.area();
+        // A pellet pressing from the far side of a thin wall along the same normal line is not
+        // under the patch.
+        loads.push((DVec3::new(0.0, -0.02, 0.0), DVec3::new(0.0, -weight, 0.0)));
         assert!((patch.pressure(loads) / expected - 1.0).abs() < 1e-12);
     }
 }
