@@ -946,8 +946,8 @@ fn end_disc(centre: DVec3, normal: DVec3, radius: f64) -> Vec<Triangle> {
     (0..n).map(|k| [centre, at(k), at(k + 1)]).collect()
 }
 
-/// Clips triangles to a box (the scenario's domain), to bound infinite planes.
-fn clip_to_box(triangles: &[Triangle], lo: DVec3, hi: DVec3) -> Vec<Triangle> {
+/// Clips triangles to a box (the scenario's domain, a picture's frame), to bound infinite planes.
+pub(crate) fn clip_to_box(triangles: &[Triangle], lo: DVec3, hi: DVec3) -> Vec<Triangle> {
     let mut out = triangles.to_vec();
     for (n, p) in [(DVec3::X, hi), (-DVec3::X, lo), (DVec3::Y, hi), (-DVec3::Y, lo), (DVec3::Z, hi), (-DVec3::Z, lo)] {
         out = out.iter().flat_map(|t| clip_triangle(t, p, n).0).collect();

@@ -21,7 +21,7 @@ pub struct HeatMap {
 /// Colour of empty cells.
 const EMPTY: RGBColor = RGBColor(215, 215, 215);
 /// Picture size (pixels).
-const HEAT_SIZE: (u32, u32) = (900, 650);
+const HEAT_SIZE: (u32, u32) = (960, 650);
 
 /// A sequential colour map (dark blue → green → yellow) at t ∈ [0, 1].
 pub fn colour_map(t: f64) -> RGBColor {
@@ -37,8 +37,19 @@ pub fn colour_map(t: f64) -> RGBColor {
 }
 
 /// Cell edges around ascending centres: midpoints inside, half a spacing beyond the ends
-/// (±0.5 around a single centre).
+/// (±0.5 around a single centre); edges within rounding of zero are exactly zero.
 pub(crate) fn edges(centres: &[f64]) -> Vec<f64> {
+    let span = centres.last().zip(centres.first()).map_or(1.0, |(a, b)| (a - b).abs().max(1.0));
+    let mut e = raw_edges(centres);
+    for v in &mut e {
+        if v.abs() < 1e-12 * span {
+            *v = 0.0;
+        }
+    }
+    e
+}
+
+fn raw_edges(centres: &[f64]) -> Vec<f64> {
     match centres {
         [] => Vec::new(),
         [c] => vec![c - 0.5, c + 0.5],
@@ -78,7 +89,7 @@ impl Draw for HeatMap {
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), String> {
         root.fill(&WHITE).map_err(draw_err)?;
         let inner = root.titled(&self.title, title_font()).map_err(draw_err)?;
-        let (main, bar) = inner.split_horizontally(HEAT_SIZE.0 - 150);
+        let (main, bar) = inner.split_horizontally(HEAT_SIZE.0 - 190);
         let (xe, ye) = (edges(&self.x), edges(&self.y));
         let (Some(x0), Some(x1), Some(y0), Some(y1)) = (xe.first(), xe.last(), ye.first(), ye.last()) else {
             return Err("a heat map needs at least one cell".into());
@@ -124,7 +135,7 @@ impl Draw for HeatMap {
             .margin_top(20)
             .margin_bottom(75)
             .margin_left(10)
-            .right_y_label_area_size(95)
+            .right_y_label_area_size(120)
             .build_cartesian_2d(0.0..1.0, lo..hi)
             .map_err(draw_err)?;
         b.configure_mesh()

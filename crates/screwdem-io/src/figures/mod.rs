@@ -146,8 +146,8 @@ const FIGURES: [Spec; 12] = [
         id: "fig09-rtd",
         label: "Fig. 9",
         title: "cumulative residence-time distribution along the screw",
-        caption: "F(λ), the fraction of tracers that have crossed each plane by λ = t/t̄ (t̄: mean residence \
-                  time at that plane), one curve per plane, one picture per injection; dashed: plug flow \
+        caption: "F(λ), the fraction of tracers that have crossed each plane by λ = t/t_mean (t_mean: mean \
+                  residence time at that plane), one curve per plane, one picture per injection; dashed: plug flow \
                   (step at λ = 1) and perfect mixing (1 − e^−λ).",
         paper: "Fig. 9 (restricted, feed-throat tracers, planes 0–4 D): close to plug flow just past the \
                 opening, increasingly mixed down the screw.",

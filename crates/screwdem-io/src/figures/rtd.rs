@@ -49,7 +49,11 @@ fn f_at_one(points: &[(f64, f64)]) -> f64 {
 /// A chart of F(λ) with the plug-flow and perfect-mixing references up to the data's λ.
 fn rtd_plot(title: String, curves: Vec<Curve>) -> LinePlot {
     let lambda_max = curves.iter().flat_map(|c| c.points.iter().map(|p| p.0)).fold(2.0f64, f64::max).min(10.0);
-    let mut plot = LinePlot::new(title, "λ = t / t̄ (normalized time)", "F(λ) (cumulative fraction of tracers)");
+    let mut plot = LinePlot::new(
+        title,
+        "λ = t / t_mean (time over the mean residence time)",
+        "F(λ) (cumulative fraction of tracers)",
+    );
     plot.x_range = Some(0.0..lambda_max * 1.02);
     plot.y_range = Some(0.0..1.1);
     plot.legend = SeriesLabelPosition::LowerRight;

@@ -10,7 +10,7 @@ use super::data::Run;
 use super::{Drawn, Fail};
 use crate::geometry::wall_meshes;
 use crate::output::write_atomic;
-use crate::render::{Disc, Image, PictureView, geometry_picture, png_bytes, render};
+use crate::render::{Disc, Image, PictureView, clip_to_box, geometry_picture, png_bytes, render};
 use crate::scenario::{Scenario, WallShape};
 use screwdem::DVec3;
 use screwdem::walls::mesh::Resolution;
@@ -127,6 +127,9 @@ fn picture(
     scene.lines.clear();
     let [lo, hi] = layout.frame;
     let pad = DVec3::splat(0.01 * d);
+    for m in &mut scene.meshes {
+        m.triangles = clip_to_box(&m.triangles, lo - pad, hi + pad);
+    }
     let shown: Vec<Disc> = discs
         .into_iter()
         .filter(|p| {
@@ -187,13 +190,15 @@ fn half(image: &Image) -> Image {
     Image { width: w, height: h, rgb }
 }
 
-/// The pictures tiled in rows of up to four, white between them.
+/// The pictures tiled in rows of up to four (as many columns as make the sheet about square),
+/// white between them.
 fn contact_sheet(images: &[Image]) -> Image {
-    let cols = images.len().clamp(1, 4) as u32;
-    let rows = (images.len() as u32).div_ceil(cols);
     let gap = 8;
     let (cw, ch) =
         (images.iter().map(|i| i.width).max().unwrap_or(1), images.iter().map(|i| i.height).max().unwrap_or(1));
+    let square = (images.len() as f64 * f64::from(ch) / f64::from(cw)).sqrt().round() as u32;
+    let cols = square.clamp(1, 4).min(images.len().max(1) as u32);
+    let rows = (images.len() as u32).div_ceil(cols);
     let (w, h) = (cols * cw + (cols + 1) * gap, rows * ch + (rows + 1) * gap);
     let mut rgb = vec![255u8; (w * h * 3) as usize];
     for (k, img) in images.iter().enumerate() {
@@ -264,7 +269,8 @@ mod tests {
         let img = Image { width: 4, height: 2, rgb: vec![100; 24] };
         let h = half(&img);
         assert_eq!((h.width, h.height, h.rgb[0]), (2, 1, 100));
+        // Five 2 × 1 pictures: two columns make the sheet about square (√(5 · 1/2) ≈ 1.6).
         let sheet = contact_sheet(&[h.clone(), h.clone(), h.clone(), h.clone(), h]);
-        assert_eq!((sheet.width, sheet.height), (4 * 2 + 5 * 8, 2 + 3 * 8));
+        assert_eq!((sheet.width, sheet.height), (2 * 2 + 3 * 8, 3 + 4 * 8));
     }
 }

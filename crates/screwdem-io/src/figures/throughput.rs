@@ -137,6 +137,9 @@ pub(crate) fn spectrum(run: &Run, plots: &Path) -> Result<Drawn, Fail> {
     let screw = run.screw_frequency();
     if let Some(f) = screw {
         plot.markers.push((f, format!("screw {f:.3} Hz")));
+        // Show the low harmonics of the screw frequency, where the pulsing lives.
+        let nyquist = spectrum.last().map_or(f, |p| p.0);
+        plot.x_range = Some(0.0..nyquist.min(8.0 * f).max(1.2 * peak.0.min(nyquist)));
     }
     save(&plot, plots, "throughput-spectrum")?;
     let summary_peak =
