@@ -2,6 +2,7 @@
 
 mod presets;
 mod sweep;
+mod validate;
 
 use clap::{Parser, Subcommand};
 use screwdem_io::run::{Progress, RunError, RunOptions, run};
@@ -152,6 +153,27 @@ enum Command {
         /// The run's output folder.
         dir: PathBuf,
     },
+    /// Run the validation suite against the paper and classical references and write
+    /// `validation.md` and `validation.html` (plots embedded), with every case's run folder under
+    /// `runs/`. Exit 0 when the suite completed (failed verdicts included: see the report), 1 when
+    /// a run failed. `--quick` is the CI subset (a few minutes); the full suite takes many hours.
+    ///
+    /// Example: screwdem validate --quick --out runs/validation
+    Validate {
+        /// The quick subset: small cases only (Darnell–Mol, Beverloo, angle of repose, periodic
+        /// screw section, time step and seed).
+        #[arg(long)]
+        quick: bool,
+        /// Report folder (created; existing runs of the same cases are replaced).
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Run only these checks (repeatable or comma-separated), e.g. --only darnell-mol,beverloo.
+        #[arg(long = "only", value_name = "CHECK", value_delimiter = ',')]
+        only: Vec<String>,
+    },
     /// List the built-in presets.
     Presets,
     /// Print a preset's TOML (a starting point for your own scenario).
@@ -232,6 +254,7 @@ fn main() -> ExitCode {
                 })
             }
         },
+        Command::Validate { quick, out, threads, only } => validate_command(quick, out, threads, only),
         Command::Presets => {
             for p in presets::PRESETS {
                 println!("{:<24} {}", p.name, p.description);
@@ -544,6 +567,54 @@ fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::pa
         ) => {
             eprintln!("error: {e}");
             ExitCode::from(EXIT_BAD_INPUT)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(EXIT_RUN_FAILURE)
+        }
+    }
+}
+
+/// `screwdem validate`: runs the suite, writes the report, maps the outcome to the exit code.
+fn validate_command(quick: bool, out: PathBuf, threads: Option<usize>, only: Vec<String>) -> ExitCode {
+    let unknown: Vec<&String> = only.iter().filter(|n| !validate::check_names().contains(&n.as_str())).collect();
+    if !unknown.is_empty() {
+        eprintln!(
+            "error: unknown check {}; checks: {}",
+            unknown.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "),
+            validate::check_names().join(", ")
+        );
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    let threads = match start_threads(threads) {
+        Ok(t) => t,
+        Err(code) => return code,
+    };
+    let opts = validate::Options { quick, out: out.clone(), threads, only, interrupt: Some(interrupt_flag()) };
+    let report = out.join("validation.md");
+    match validate::validate(&opts) {
+        Ok(validate::Outcome::Completed { failed, not_measured, total }) => {
+            println!("report: {} and {}", report.display(), out.join("validation.html").display());
+            if failed == 0 {
+                println!("validation completed: {total} verdicts, none failed ({not_measured} not measured)");
+            } else {
+                println!(
+                    "validation completed WITH {failed} FAILED VERDICT(S) of {total} ({not_measured} not measured): see {}",
+                    report.display()
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Ok(validate::Outcome::RunFailed(runs)) => {
+            for r in &runs {
+                eprintln!("error: run failed: {r}");
+            }
+            println!("validation INCOMPLETE: {} run(s) failed; partial report in {}", runs.len(), report.display());
+            ExitCode::from(EXIT_RUN_FAILURE)
+        }
+        Ok(validate::Outcome::Interrupted) => {
+            println!("validation interrupted; partial report in {}", report.display());
+            ExitCode::from(EXIT_INTERRUPTED)
         }
         Err(e) => {
             eprintln!("error: {e}");
