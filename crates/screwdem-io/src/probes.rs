@@ -437,6 +437,8 @@ pub struct FillDegree {
 pub struct PlaneThroughput {
     pub plane_s_d: f64,
     pub kg_per_h: Option<crate::run::MeanStd>,
+    /// Dominant frequency of the rate through the plane (Hz).
+    pub spectrum_peak_hz: Option<f64>,
 }
 
 /// What the probes add to the summary.
@@ -654,7 +656,9 @@ impl ProbeGeometry<'_> {
                 rows.windows(2).map(|w| (w[1][col] - w[0][col]) / (w[1][0] - w[0][0]) * 3600.0).collect();
             let kg_per_h =
                 screwdem::measure::signal::mean_std(&rates).map(|(mean, std)| crate::run::MeanStd { mean, std });
-            fig.planes.push(PlaneThroughput { plane_s_d: s, kg_per_h });
+            let interval = rows.windows(2).next().map_or(0.0, |w| w[1][0] - w[0][0]);
+            let spectrum_peak_hz = screwdem::measure::signal::dominant_frequency(&rates, interval);
+            fig.planes.push(PlaneThroughput { plane_s_d: s, kg_per_h, spectrum_peak_hz });
         }
     }
 }
