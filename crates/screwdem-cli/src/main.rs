@@ -173,6 +173,10 @@ enum Command {
         /// Run only these checks (repeatable or comma-separated), e.g. --only darnell-mol,beverloo.
         #[arg(long = "only", value_name = "CHECK", value_delimiter = ',')]
         only: Vec<String>,
+        /// Override a key in every case after the suite's own settings, e.g. --set
+        /// time.duration=0.05 for a smoke test of the suite (its verdicts then mean little).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
     },
     /// List the built-in presets.
     Presets,
@@ -254,7 +258,7 @@ fn main() -> ExitCode {
                 })
             }
         },
-        Command::Validate { quick, out, threads, only } => validate_command(quick, out, threads, only),
+        Command::Validate { quick, out, threads, only, sets } => validate_command(quick, out, threads, only, sets),
         Command::Presets => {
             for p in presets::PRESETS {
                 println!("{:<24} {}", p.name, p.description);
@@ -576,7 +580,7 @@ fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::pa
 }
 
 /// `screwdem validate`: runs the suite, writes the report, maps the outcome to the exit code.
-fn validate_command(quick: bool, out: PathBuf, threads: Option<usize>, only: Vec<String>) -> ExitCode {
+fn validate_command(quick: bool, out: PathBuf, threads: Option<usize>, only: Vec<String>, sets: Vec<String>) -> ExitCode {
     let unknown: Vec<&String> = only.iter().filter(|n| !validate::check_names().contains(&n.as_str())).collect();
     if !unknown.is_empty() {
         eprintln!(
@@ -590,7 +594,11 @@ fn validate_command(quick: bool, out: PathBuf, threads: Option<usize>, only: Vec
         Ok(t) => t,
         Err(code) => return code,
     };
-    let opts = validate::Options { quick, out: out.clone(), threads, only, interrupt: Some(interrupt_flag()) };
+    if let Some(bad) = sets.iter().find(|s| !s.contains('=')) {
+        eprintln!("error: --set `{bad}`: expected KEY=VALUE");
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
+    let opts = validate::Options { quick, out: out.clone(), threads, only, sets, interrupt: Some(interrupt_flag()) };
     let report = out.join("validation.md");
     match validate::validate(&opts) {
         Ok(validate::Outcome::Completed { failed, not_measured, total }) => {

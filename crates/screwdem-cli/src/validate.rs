@@ -41,6 +41,9 @@ pub struct Options {
     pub threads: usize,
     /// Check names to run (empty: all of the suite).
     pub only: Vec<String>,
+    /// `key=value` overrides applied to every case after its own (a smoke test of the suite:
+    /// verdicts of shortened runs mean little).
+    pub sets: Vec<String>,
     pub interrupt: Option<Arc<AtomicBool>>,
 }
 
@@ -284,6 +287,8 @@ struct Ctx {
     quick: bool,
     threads: usize,
     interrupt: Option<Arc<AtomicBool>>,
+    /// Overrides applied to every case after its own.
+    sets: Vec<String>,
     cases: Vec<CaseRecord>,
     interrupted: bool,
 }
@@ -298,6 +303,8 @@ impl Ctx {
             return Err("the suite was interrupted".into());
         }
         let dir = self.out.join("runs").join(name);
+        let sets: Vec<String> = sets.iter().chain(&self.sets).cloned().collect();
+        let sets = sets.as_slice();
         let started = Instant::now();
         eprintln!("validate: case `{name}` {}", sets.join(" "));
         let result = (|| -> Result<Value, String> {
@@ -381,6 +388,7 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
         quick: opts.quick,
         threads: opts.threads,
         interrupt: opts.interrupt.clone(),
+        sets: opts.sets.clone(),
         cases: Vec::new(),
         interrupted: false,
     };
@@ -743,7 +751,8 @@ fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
         "2000 of the paper's pellets (3 mm HDPE, μ = 0.29 pellet–pellet, K1 = 375 N/m, e = 0.5) settle in a 30 mm tube \
          on a rough base (a layer of frozen pellets); the tube vanishes at 0.5 s and the column slumps into a heap. \
          The heap surface is the highest pellet top per radial bin (3 mm) and 45° sector, averaged over the sectors; \
-         the angle is the slope of a straight-line fit of the surface between 15 % and 85 % of the heap height. \
+         the angle is the slope of a straight-line fit of the surface between 15 % and 85 % of the heap's height above \
+         its foot (the single layer of pellets spread over the base around it). \
          Reference: the paper (§2.5) says μ = 0.29 \"corresponds to an angle of repose of about 16°\" (it does not \
          say how that was measured). No rolling resistance, as in the paper.",
     );
@@ -787,9 +796,12 @@ fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
             (v.len() >= 6).then(|| ((k as f64 + 0.5) * BIN, mean(&v).unwrap_or(f64::NAN)))
         })
         .collect();
-    let h_max = profile.iter().map(|p| p.1).fold(0.0, f64::max);
-    let fit_points: Vec<(f64, f64)> =
-        profile.iter().copied().filter(|p| p.1 >= 0.15 * h_max && p.1 <= 0.85 * h_max && p.0 > BIN).collect();
+    // Fit between 15 % and 85 % of the heap's height above its foot (the single layer of
+    // pellets that spreads over the base around the heap).
+    let h_max = profile.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    let h_min = profile.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    let (lo, hi) = (h_min + 0.15 * (h_max - h_min), h_min + 0.85 * (h_max - h_min));
+    let fit_points: Vec<(f64, f64)> = profile.iter().copied().filter(|p| p.1 >= lo && p.1 <= hi && p.0 > BIN).collect();
     let fit = fit_line(&fit_points);
     let angle = fit.map(|(_, b)| (-b).atan().to_degrees());
     let ke = num(&summary, "kinetic_energy_j");
@@ -1615,6 +1627,9 @@ impl Report<'_> {
             self.wall_s
         );
         let _ = writeln!(md, "**Result: {}.**\n", self.headline());
+        if !self.ctx.sets.is_empty() {
+            let _ = writeln!(md, "**Smoke test:** every case ran with the overrides `{}`; its verdicts do not validate anything.\n", self.ctx.sets.join(" "));
+        }
         let _ = writeln!(md, "Verdicts: *pass* / *fail* against the stated tolerance; *not-measured* when the run could not give the figure; *info* for a measured figure with no criterion.\n");
         let _ = writeln!(md, "## Summary\n\n| check | quantity | verdict |\n|---|---|---|");
         for s in self.sections {
@@ -1685,6 +1700,9 @@ impl Report<'_> {
             self.wall_s,
             esc(&self.headline())
         );
+        if !self.ctx.sets.is_empty() {
+            let _ = writeln!(h, "<p><b>Smoke test:</b> every case ran with the overrides <code>{}</code>; its verdicts do not validate anything.</p>", esc(&self.ctx.sets.join(" ")));
+        }
         for s in self.sections {
             let _ = writeln!(h, "<h2><code>{}</code>: {}</h2><p>{}</p>", esc(s.name), esc(&s.title), esc(&s.what));
             let _ = writeln!(h, "<table><tr><th>quantity</th><th>reference</th><th>source</th><th>ours</th><th>difference</th><th>tolerance</th><th>verdict</th></tr>");

@@ -19,3 +19,4 @@ mod probes;
 mod readers;
 mod screw;
 mod tangential;
+mod validate;

@@ -1,0 +1,70 @@
+//! `screwdem validate`: a cheap subset of the suite writes both reports with verdict rows, the
+//! run folders and embedded plots; bad arguments exit 2.
+
+use std::process::{Command, Output};
+
+fn screwdem(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_screwdem")).args(args).output().expect("screwdem runs")
+}
+
+/// The Darnell–Mol check (no run) passes every row and writes both reports with the plot
+/// embedded in the HTML.
+#[test]
+fn darnell_mol_check_writes_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = screwdem(&["validate", "--quick", "--only", "darnell-mol", "--out", out.to_str().unwrap(), "--threads", "1"]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.trim_end().lines().last().unwrap().contains("none failed"), "{stdout}");
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    assert!(md.contains("| darnell-mol | solids conveying angle θ | **pass** |"), "{md}");
+    assert!(md.contains("19.34°") && !md.contains("**fail**"), "{md}");
+    let html = std::fs::read_to_string(out.join("validation.html")).unwrap();
+    assert!(html.contains("data:image/png;base64,iVBORw0KGgo"), "plot embedded");
+    assert!(!html.contains("http://") && !html.contains("https://"), "no external URLs");
+    assert!(html.contains("class=\"pass\""));
+}
+
+/// One short run through the suite (the periodic section shortened by `--set`): the case's run
+/// folder exists, the report lists it and its verdict rows, and says it was a smoke test.
+#[test]
+fn shortened_screw_section_runs_and_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = screwdem(&[
+        "validate",
+        "--quick",
+        "--only",
+        "screw-section",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "time.duration=0.04",
+        "--set",
+        "probes.average_from=0.02",
+        "--set",
+        "output.interval=0.005",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("validation completed"), "{stdout}");
+    assert!(out.join("runs/screw-section/summary.json").is_file());
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    assert!(md.contains("Smoke test"), "{md}");
+    assert!(md.contains("`runs/screw-section`"), "{md}");
+    let rows = md.lines().filter(|l| l.starts_with("| screw-section |")).count();
+    assert!(rows >= 6, "verdict rows: {rows}\n{md}");
+    assert!(md.lines().filter(|l| l.starts_with("| screw-section |")).all(|l| ["**pass**", "**fail**", "**not-measured**"].iter().any(|v| l.ends_with(&format!("{v} |")))), "{md}");
+    assert!(out.join("figures/section_cross.png").is_file());
+}
+
+/// An unknown check and a missing --out are usage errors (exit 2).
+#[test]
+fn bad_arguments_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = screwdem(&["validate", "--only", "no-such-check", "--out", dir.path().to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("darnell-mol"));
+    assert_eq!(screwdem(&["validate", "--quick"]).status.code(), Some(2));
+}
