@@ -439,6 +439,7 @@ fn report_draws_every_figure_of_a_full_run() {
         "cross-channel V/V_b ≈ 0.28, flat",
         "s = 4 D: peak 3.951 kPa at x* = 0.",
         "mean 3.90 pellet–pellet contacts (4.60 with walls)",
+        "Data: profiles/coordination.csv. Monitored section s = 2–4 D.",
         "at s = 4 D: F(1) = 0.63 (feed-throat tracers), 0.50 (screw-channel tracers)",
         "core mean 41.00 °C, near-wall mean 57.00 °C (core -16.00 K relative to the walls)",
         "compare the paper's Fig. 11",
@@ -481,6 +482,8 @@ fn missing_or_bad_data_skip_figures_with_reasons() {
     std::fs::write(dir.join("profiles/pressure.csv"), "plane_s_d,x_star,mean,std_kpa,samples\n4,0.5,1,0.1,3\n")
         .unwrap();
     std::fs::write(dir.join("profiles/fill_degree.csv"), "s_d,fraction\n").unwrap();
+    // Without its CSV, Fig. 6 falls back to the summary's histograms.
+    std::fs::remove_file(dir.join("profiles/coordination.csv")).unwrap();
     let mut s = summary(RPM);
     s["rtd"] = Value::Null;
     std::fs::write(dir.join("summary.json"), serde_json::to_vec(&s).unwrap()).unwrap();
@@ -494,6 +497,7 @@ fn missing_or_bad_data_skip_figures_with_reasons() {
         "Not drawn: profiles/fill_degree.csv has no rows.",
         "Not drawn: summary.json `rtd` is null: not measured (see the warnings).",
         "The paper's figures (5 of 12 drawn)",
+        "Data: summary.json coordination histograms.",
     ] {
         assert!(text.contains(reason), "report says {reason:?}");
     }

@@ -57,19 +57,39 @@ fn histogram(t: &Table, column: &str) -> Result<Vec<f64>, Fail> {
     Ok(h)
 }
 
+/// The summary's histogram `coordination.<key>` (fractions for 0, 1, 2, … contacts).
+fn summary_histogram(run: &Run, key: &str) -> Option<Vec<f64>> {
+    let list = run.field(&["coordination", key])?.as_array()?;
+    list.iter().map(|v| v.as_f64().filter(|f| f.is_finite())).collect()
+}
+
+/// The pellet–pellet and with-walls histograms and where they came from:
+/// `profiles/coordination.csv`, else the summary's `coordination` histograms.
+fn histograms(run: &Run) -> Result<(Vec<f64>, Vec<f64>, &'static str), Fail> {
+    match run.table("profiles/coordination.csv") {
+        Ok(t) => Ok((histogram(&t, "fraction")?, histogram(&t, "fraction_with_walls")?, "profiles/coordination.csv")),
+        Err(Fail::Skip(why)) => {
+            match (summary_histogram(run, "histogram"), summary_histogram(run, "histogram_with_walls")) {
+                (Some(pp), Some(all)) => Ok((pp, all, "summary.json coordination histograms")),
+                _ => Err(Fail::Skip(format!("{why}, and summary.json has no coordination histograms"))),
+            }
+        }
+        Err(e) => Err(e),
+    }
+}
+
 /// Mean of a histogram of fractions (index = value).
 fn histogram_mean(h: &[f64]) -> f64 {
     let total: f64 = h.iter().sum();
     h.iter().enumerate().map(|(k, f)| k as f64 * f).sum::<f64>() / total
 }
 
-/// Fig. 6 from `profiles/coordination.csv`: pellet–pellet and with-walls histograms as bars.
+/// Fig. 6: pellet–pellet and with-walls histograms as bars.
 pub(crate) fn coordination(run: &Run, plots: &Path) -> Result<Drawn, Fail> {
     run.measured("coordination")?;
-    let t = run.table("profiles/coordination.csv")?;
-    let (pp, all) = (histogram(&t, "fraction")?, histogram(&t, "fraction_with_walls")?);
+    let (pp, all, source) = histograms(run)?;
     if pp.iter().sum::<f64>() <= 0.0 {
-        return Err(Fail::Skip("profiles/coordination.csv holds no pellets (all fractions zero)".into()));
+        return Err(Fail::Skip(format!("{source}: no pellets (all fractions zero)")));
     }
     let chart = BarChart {
         title: "Fig. 6: coordination-number distribution".into(),
@@ -87,16 +107,17 @@ pub(crate) fn coordination(run: &Run, plots: &Path) -> Result<Drawn, Fail> {
     let region = match run.field(&["coordination", "region_s_d"]).and_then(|v| v.as_array()) {
         Some(r) if r.len() == 2 => {
             format!(
-                "Monitored section s = {}–{} D.",
+                " Monitored section s = {}–{} D.",
                 r[0].as_f64().unwrap_or(f64::NAN),
                 r[1].as_f64().unwrap_or(f64::NAN)
             )
         }
         _ => String::new(),
     };
+    let details = format!("Data: {source}.{region}");
     Ok(Drawn::of(
         vec!["fig06-coordination".into()],
-        region,
+        details,
         format!(
             "mean {mean:.2} pellet–pellet contacts ({mean_all:.2} with walls); {:.1} % of pellets above 8 pellet contacts",
             100.0 * above_8
@@ -105,7 +126,7 @@ pub(crate) fn coordination(run: &Run, plots: &Path) -> Result<Drawn, Fail> {
 }
 
 /// Fig. 7 from several run folders (a speed sweep): the with-walls coordination histogram of
-/// each run (`profiles/coordination.csv`) as one curve, labelled with its screw speed, written
+/// each run (`profiles/coordination.csv`, else its summary's) as one curve, labelled with its screw speed, written
 /// to `png` and `svg`.
 pub fn write_coordination_sweep(runs: &[PathBuf], png: &Path, svg: &Path) -> Result<(), String> {
     let mut curves = Vec::new();
@@ -114,8 +135,7 @@ pub fn write_coordination_sweep(runs: &[PathBuf], png: &Path, svg: &Path) -> Res
         let why = |f: Fail| match f {
             Fail::Skip(s) | Fail::Write(s) => format!("{}: {s}", dir.display()),
         };
-        let t = run.table("profiles/coordination.csv").map_err(why)?;
-        let h = histogram(&t, "fraction_with_walls").map_err(why)?;
+        let (_, h, _) = histograms(&run).map_err(why)?;
         let rpm = run.screw_rpm().unwrap_or(f64::NAN);
         curves
             .push((rpm, Curve::new(format!("{rpm} rpm"), h.iter().enumerate().map(|(k, f)| (k as f64, *f)).collect())));
