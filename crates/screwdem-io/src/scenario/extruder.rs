@@ -8,8 +8,9 @@
 //! toward +z.
 
 use super::error::KeyPath;
+use super::placement::size_distribution;
 use super::raw::{RawExtruder, RawFeed, RawOperation, RawTorpedo};
-use super::resolve::{Ctx, WallShape, WallSpec, size_distribution};
+use super::resolve::{Ctx, WallShape, WallSpec};
 use screwdem::DVec3;
 use screwdem::domain::Domain;
 use screwdem::feeder::Feeder;
@@ -215,7 +216,9 @@ pub(super) fn extruder(
         end,
     };
     let margin = 4.0 * r_max;
-    let (domain, initial_fill, periodic_leads, barrel_end, opening_end, feed_throat) = if let Some(section) = &ex.periodic {
+    let (domain, initial_fill, periodic_leads, barrel_end, opening_end, feed_throat) = if let Some(section) =
+        &ex.periodic
+    {
         let sp = p.key("periodic");
         if section.leads == 0 {
             return Err(ctx.err(&sp.key("leads"), "got 0; a periodic section spans at least one lead"));

@@ -5,6 +5,7 @@ mod extruder;
 mod laws;
 mod messages;
 mod overrides;
+mod placement;
 pub mod probes;
 pub mod raw;
 mod resolve;
@@ -14,7 +15,5 @@ pub use error::{KeyPath, ScenarioError, Seg};
 pub use extruder::{ExtruderInfo, FeedThroat};
 pub use messages::did_you_mean;
 pub use overrides::apply_overrides;
-pub use resolve::{
-    CELSIUS_TO_KELVIN, ContactTiming, Material, NamedLaw, OutputSpec, ParticleGroup, Placement, Scenario, WallShape,
-    WallSpec,
-};
+pub use placement::{ParticleGroup, Placement};
+pub use resolve::{CELSIUS_TO_KELVIN, ContactTiming, Material, NamedLaw, OutputSpec, Scenario, WallShape, WallSpec};
