@@ -81,12 +81,12 @@ fn mixing_cup_bins_average_a_prescribed_velocity_field() {
     assert!(counts.iter().filter(|&&n| n > 0).count() >= bins - 1, "the slab spans the channel: {counts:?}");
     for k in 0..bins {
         assert_eq!(state.velocity[k][0].count as usize, counts[k], "bin {k}");
-        for c in 0..4 {
-            if counts[k] > 0 {
-                let want = expected[k][c] / counts[k] as f64;
-                let got = state.velocity[k][c].mean;
-                assert!((got - want).abs() < 1e-12, "bin {k} component {c}: {got} vs {want}");
-            }
+        if counts[k] == 0 {
+            continue;
+        }
+        for (c, (sum, got)) in expected[k].iter().zip(&state.velocity[k]).enumerate() {
+            let want = sum / counts[k] as f64;
+            assert!((got.mean - want).abs() < 1e-12, "bin {k} component {c}: {} vs {want}", got.mean);
         }
     }
 }
