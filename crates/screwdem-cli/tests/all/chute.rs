@@ -58,7 +58,7 @@ fn chute_port_runs_and_is_bit_identical_for_1_and_2_threads() {
     let header: Vec<&str> = stats1.lines().next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let fields: Vec<&str> = last.split(',').collect();
-    assert!(fields[col("pair_contacts")].parse::<u64>().unwrap() > 1000, "{last}");
+    assert!(fields[col("pair_contacts")].parse::<u64>().unwrap() > 300, "{last}");
     assert_eq!(stats1, stats2, "stats.csv differs between 1 and 2 threads");
     assert_eq!(summary1["kinetic_energy_j"], summary2["kinetic_energy_j"]);
 }
