@@ -405,7 +405,7 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
             continue;
         }
         eprintln!("validate: check `{}` ({})", check.name, check.summary);
-        let mut section = match (check.run)(&mut ctx) {
+        let section = match (check.run)(&mut ctx) {
             Ok(s) => s,
             Err(e) => {
                 let mut s = Section::new(check.name, check.summary, "");
@@ -414,9 +414,6 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
                 s
             }
         };
-        if section.runs.is_empty() {
-            section.runs = Vec::new();
-        }
         sections.push(section);
         if ctx.interrupted {
             break;
@@ -648,8 +645,8 @@ fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
     );
     let name = "beverloo";
     s.runs.push(name.into());
-    let sets: Vec<String> = if ctx.quick { Vec::new() } else { sets(&["time.duration=1.6"]) };
-    ctx.case(name, BEVERLOO, &sets)?;
+    let overrides: Vec<String> = if ctx.quick { Vec::new() } else { sets(&["time.duration=1.6"]) };
+    ctx.case(name, BEVERLOO, &overrides)?;
     let dir = ctx.run_dir(name);
     // Bulk density from the last trajectory row before the gate opens.
     let (h, rows) = read_csv(&dir.join("trajectory.csv"))?;
@@ -684,7 +681,7 @@ fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
     let w_14 = beverloo(0.58, rho_b, ORIFICE, 1.4, d);
     let source = "Beverloo, Leniger & van de Velde 1961";
     s.rows.push(
-        Row::new("bulk density of the settled bed ρ_b", "measured (HDPE pellets pour at about 0.55–0.60 × 945)", "this run")
+        Row::new("bulk density of the settled bed ρ_b", "— (measured here: the correlation's input)", "this run")
             .ours(format!("{rho_b:.0} kg/m³ ({:.3} × 945; {core} pellets in the core)", rho_b / PELLET_DENSITY))
             .tol("— (an input of the correlation)")
             .verdict(Verdict::Info),
@@ -1012,6 +1009,12 @@ fn check_screw_section(ctx: &mut Ctx) -> Result<Section, String> {
         opt(f.torque, 4),
         opt(num(&v, "velocity.samples"), 0)
     ));
+    s.notes.push(
+        "The two frames differ by the screw's own motion: screw-frame down-channel = lab-frame down-channel + \
+         ω·r·cos φ(r)/V_b (≈ 0.74 at mid-depth), cross-channel screw = lab − ω·r·sin φ(r)/V_b; so a shape that is \
+         positive at one face and negative at the other can appear in at most one of them."
+            .into(),
+    );
     profile_figures(ctx, &mut s, &v, "section", "periodic section");
     Ok(s)
 }
@@ -1559,7 +1562,7 @@ fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
         s.runs.push(name.clone());
         let f = figures(&v);
         s.rows.push(
-            Row::new(format!("{name}"), if tag.is_empty() { "default" } else { "variant" }, "this suite")
+            Row::new(name.clone(), if tag.is_empty() { "default" } else { "variant" }, "this suite")
                 .ours(format!("G {} kg/h, peak p(5 D) {} kPa, coordination {}", opt(f.throughput, 1), opt(p5(&v).flatten_nan(), 2), opt(f.coordination, 2)))
                 .tol("— (sensitivity)")
                 .verdict(Verdict::Info),
