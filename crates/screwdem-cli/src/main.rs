@@ -580,7 +580,13 @@ fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::pa
 }
 
 /// `screwdem validate`: runs the suite, writes the report, maps the outcome to the exit code.
-fn validate_command(quick: bool, out: PathBuf, threads: Option<usize>, only: Vec<String>, sets: Vec<String>) -> ExitCode {
+fn validate_command(
+    quick: bool,
+    out: PathBuf,
+    threads: Option<usize>,
+    only: Vec<String>,
+    sets: Vec<String>,
+) -> ExitCode {
     let unknown: Vec<&String> = only.iter().filter(|n| !validate::check_names().contains(&n.as_str())).collect();
     if !unknown.is_empty() {
         eprintln!(

@@ -310,8 +310,12 @@ impl Ctx {
         let result = (|| -> Result<Value, String> {
             let text = apply_overrides(name, base, sets).map_err(|e| format!("`{}`: {}", e.key, e.message))?;
             let scenario = Scenario::parse(name, &text).map_err(|e| format!("`{}`: {}", e.key, e.message))?;
-            let opts =
-                RunOptions { out_dir: dir.clone(), force: true, threads: self.threads, interrupt: self.interrupt.clone() };
+            let opts = RunOptions {
+                out_dir: dir.clone(),
+                force: true,
+                threads: self.threads,
+                interrupt: self.interrupt.clone(),
+            };
             let summary = match run(&scenario, &opts, progress_lines(name)) {
                 Ok(s) => s,
                 Err(e @ RunError::Interrupted { .. }) => {
@@ -425,7 +429,8 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
     let not_measured = rows.iter().filter(|r| r.verdict == Verdict::NotMeasured).count();
     let failed_runs: Vec<String> =
         ctx.cases.iter().filter_map(|c| c.error.as_ref().map(|e| format!("{}: {e}", c.name))).collect();
-    let report = Report { quick: opts.quick, date: &date, wall_s: wall, threads: opts.threads, sections: &sections, ctx: &ctx };
+    let report =
+        Report { quick: opts.quick, date: &date, wall_s: wall, threads: opts.threads, sections: &sections, ctx: &ctx };
     let md = report.markdown();
     std::fs::write(opts.out.join("validation.md"), md).map_err(|e| format!("cannot write validation.md: {e}"))?;
     let html = report.html();
@@ -602,16 +607,22 @@ fn check_darnell_mol(ctx: &mut Ctx) -> Result<Section, String> {
     // Sensitivity to the friction difference (REFERENCES.md §C: θ is sensitive to f_b − f_s).
     for (fb, fs, theta_ref, g_ref) in [(0.25, 0.25, 13.1, 77.5), (0.30, 0.25, 22.6, 103.8), (0.35, 0.25, 28.6, 115.8)] {
         let input = PlugFlowInput { barrel_friction: fb, screw_friction: fs, ..worked_example(100.0, rho) };
-        let (t, g) = darnell_mol(&input).map_or((f64::NAN, f64::NAN), |p| (p.conveying_angle.to_degrees(), p.throughput * 3600.0));
+        let (t, g) = darnell_mol(&input)
+            .map_or((f64::NAN, f64::NAN), |p| (p.conveying_angle.to_degrees(), p.throughput * 3600.0));
         s.rows.push(
-            Row::new(format!("θ, G at f_b = {fb}, f_s = {fs}"), format!("{theta_ref}°, {g_ref} kg/h"), "REFERENCES.md §C sensitivity")
-                .ours(format!("{t:.2}°, {g:.1} kg/h"))
-                .diff(format!("{:+.2}°, {}", t - theta_ref, pct(g, g_ref)))
-                .tol("±0.1°, ±0.5 %")
-                .verdict(Verdict::of((t - theta_ref).abs() <= 0.1 && (g / g_ref - 1.0).abs() <= 0.005)),
+            Row::new(
+                format!("θ, G at f_b = {fb}, f_s = {fs}"),
+                format!("{theta_ref}°, {g_ref} kg/h"),
+                "REFERENCES.md §C sensitivity",
+            )
+            .ours(format!("{t:.2}°, {g:.1} kg/h"))
+            .diff(format!("{:+.2}°, {}", t - theta_ref, pct(g, g_ref)))
+            .tol("±0.1°, ±0.5 %")
+            .verdict(Verdict::of((t - theta_ref).abs() <= 0.1 && (g / g_ref - 1.0).abs() <= 0.005)),
         );
     }
-    let mut plot = LinePlot::new("Darnell–Mol throughput, paper's screw (ρ_b = 520 kg/m³)", "screw speed (rpm)", "G (kg/h)");
+    let mut plot =
+        LinePlot::new("Darnell–Mol throughput, paper's screw (ρ_b = 520 kg/m³)", "screw speed (rpm)", "G (kg/h)");
     plot.legend = SeriesLabelPosition::UpperLeft;
     let line: Vec<(f64, f64)> = (0..=26)
         .map(|k| 5.0 * k as f64)
@@ -620,7 +631,10 @@ fn check_darnell_mol(ctx: &mut Ctx) -> Result<Section, String> {
     plot.curves.push(Curve::new("screwdem darnell_mol", line).styled(Style::Line));
     plot.curves.push(Curve::new("worked example (REFERENCES.md)", vec![(50.0, 48.1), (75.0, 72.1), (100.0, 96.2)]));
     if let Some(f) = ctx.figure("darnell_mol", &plot) {
-        s.figures.push((f, "Darnell–Mol throughput of the paper's screw against screw speed, with the worked example's values.".into()));
+        s.figures.push((
+            f,
+            "Darnell–Mol throughput of the paper's screw against screw speed, with the worked example's values.".into(),
+        ));
     }
     Ok(s)
 }
@@ -658,10 +672,8 @@ fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
     let top = heights.get((heights.len() as f64 * 0.97) as usize).copied().ok_or("no trajectory rows")?;
     let d = 2.0 * PELLET_RADIUS;
     let (y_lo, y_hi, r_core) = (2.0 * d, top - d, BIN_RADIUS - d);
-    let core = bed
-        .iter()
-        .filter(|r| r[cy] >= y_lo && r[cy] < y_hi && (r[cx] * r[cx] + r[cz] * r[cz]).sqrt() < r_core)
-        .count();
+    let core =
+        bed.iter().filter(|r| r[cy] >= y_lo && r[cy] < y_hi && (r[cx] * r[cx] + r[cz] * r[cz]).sqrt() < r_core).count();
     let rho_b = core as f64 * pellet_mass() / (std::f64::consts::PI * r_core * r_core * (y_hi - y_lo));
     // Discharge rate: slope of the discharged mass while the bin empties.
     let (h, stats) = read_csv(&dir.join("stats.csv"))?;
@@ -695,18 +707,28 @@ fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
                     format!("{:.1} g/s (k = 1.5); {:.1} g/s (k = 1.4)", w_15 * 1e3, w_14 * 1e3),
                     source,
                 )
-                .ours(format!("{:.1} g/s ({:.0} pellets/s), fit over {:.2}–{:.2} s", w * 1e3, w / pellet_mass(), window[0].0, window[window.len() - 1].0))
+                .ours(format!(
+                    "{:.1} g/s ({:.0} pellets/s), fit over {:.2}–{:.2} s",
+                    w * 1e3,
+                    w / pellet_mass(),
+                    window[0].0,
+                    window[window.len() - 1].0
+                ))
                 .diff(format!("{} vs k = 1.5, {} vs k = 1.4", pct(w, w_15), pct(w, w_14)))
                 .tol("±20 % of k = 1.5 (C = 0.55–0.65 is the correlation's own scatter)")
                 .verdict(Verdict::of(dev.abs() <= 0.2)),
             );
             if let Some((Some(a), Some(b))) = halves {
                 s.rows.push(
-                    Row::new("steadiness: rate in 2nd half / 1st half of the window", "1 (Beverloo: rate independent of the head)", source)
-                        .ours(format!("{:.3} ({:.1} → {:.1} g/s)", b / a, a * 1e3, b * 1e3))
-                        .diff(pct(b, a))
-                        .tol("±15 %")
-                        .verdict(Verdict::of((b / a - 1.0).abs() <= 0.15)),
+                    Row::new(
+                        "steadiness: rate in 2nd half / 1st half of the window",
+                        "1 (Beverloo: rate independent of the head)",
+                        source,
+                    )
+                    .ours(format!("{:.3} ({:.1} → {:.1} g/s)", b / a, a * 1e3, b * 1e3))
+                    .diff(pct(b, a))
+                    .tol("±15 %")
+                    .verdict(Verdict::of((b / a - 1.0).abs() <= 0.15)),
                 );
             }
         }
@@ -720,17 +742,23 @@ fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
     plot.curves.push(Curve::new("screwdem", stats.iter().map(|r| (r[ts], r[ms] * 1e3)).collect()).styled(Style::Line));
     if let (Some((a, _)), Some(&(t0, _)), Some(&(t1, _))) = (fit_line(&window), window.first(), window.last()) {
         let w = rate.unwrap_or(0.0);
-        plot.curves.push(Curve::new("fit", vec![(t0, (a + w * t0) * 1e3), (t1, (a + w * t1) * 1e3)]).styled(Style::Dashed));
+        plot.curves
+            .push(Curve::new("fit", vec![(t0, (a + w * t0) * 1e3), (t1, (a + w * t1) * 1e3)]).styled(Style::Dashed));
         let mid = 0.5 * (t0 + t1);
         let m_mid = (a + w * mid) * 1e3;
         let b = w_15 * 1e3;
         plot.curves.push(
-            Curve::new("Beverloo slope (k = 1.5)", vec![(t0, m_mid - b * (mid - t0)), (t1, m_mid + b * (t1 - mid))]).styled(Style::Dashed),
+            Curve::new("Beverloo slope (k = 1.5)", vec![(t0, m_mid - b * (mid - t0)), (t1, m_mid + b * (t1 - mid))])
+                .styled(Style::Dashed),
         );
     }
     plot.markers.push((GATE_OPENS, "gate opens".into()));
     if let Some(f) = ctx.figure("beverloo", &plot) {
-        s.figures.push((f, "Discharged mass against time; the fitted slope and Beverloo's slope drawn through the window's midpoint.".into()));
+        s.figures.push((
+            f,
+            "Discharged mass against time; the fitted slope and Beverloo's slope drawn through the window's midpoint."
+                .into(),
+        ));
     }
     s.notes.push(format!(
         "Bed before the gate opened: {} pellets, top of the bed (97th percentile of centre heights) at {:.1} mm; the bed height over the bin diameter is {:.2}.",
@@ -764,7 +792,10 @@ fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
     if heap.len() < 100 {
         return Err(format!("only {} pellets left on the base", heap.len()));
     }
-    let (x0, z0) = (heap.iter().map(|p| p.0).sum::<f64>() / heap.len() as f64, heap.iter().map(|p| p.2).sum::<f64>() / heap.len() as f64);
+    let (x0, z0) = (
+        heap.iter().map(|p| p.0).sum::<f64>() / heap.len() as f64,
+        heap.iter().map(|p| p.2).sum::<f64>() / heap.len() as f64,
+    );
     const BIN: f64 = 0.003;
     const SECTORS: usize = 8;
     let nbins = 20;
@@ -776,7 +807,8 @@ fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
         if k >= nbins {
             continue;
         }
-        let sector = (((dz.atan2(dx) + std::f64::consts::PI) / (2.0 * std::f64::consts::PI) * SECTORS as f64) as usize).min(SECTORS - 1);
+        let sector = (((dz.atan2(dx) + std::f64::consts::PI) / (2.0 * std::f64::consts::PI) * SECTORS as f64) as usize)
+            .min(SECTORS - 1);
         // The pellet's top above the base's top (base centres at y = 0, so both are y + R − R).
         let height = y;
         let t = &mut top[k][sector];
@@ -804,7 +836,15 @@ fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
     let ke = num(&summary, "kinetic_energy_j");
     let row = Row::new("angle of repose", "about 16°", "Moysey & Thompson 2005, §2.5").tol("±4°");
     s.rows.push(match angle {
-        Some(a) if fit_points.len() >= 3 => row.ours(format!("{a:.1}° (fit over {} bins, r = {:.0}–{:.0} mm)", fit_points.len(), fit_points[0].0 * 1e3, fit_points[fit_points.len() - 1].0 * 1e3)).diff(format!("{:+.1}°", a - 16.0)).verdict(Verdict::of((a - 16.0).abs() <= 4.0)),
+        Some(a) if fit_points.len() >= 3 => row
+            .ours(format!(
+                "{a:.1}° (fit over {} bins, r = {:.0}–{:.0} mm)",
+                fit_points.len(),
+                fit_points[0].0 * 1e3,
+                fit_points[fit_points.len() - 1].0 * 1e3
+            ))
+            .diff(format!("{:+.1}°", a - 16.0))
+            .verdict(Verdict::of((a - 16.0).abs() <= 4.0)),
         _ => row.ours("the heap surface could not be fitted"),
     });
     s.rows.push(
@@ -813,18 +853,35 @@ fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
             .tol("< 1e-7 J")
             .verdict(ke.map_or(Verdict::NotMeasured, |e| Verdict::of(e < 1e-7))),
     );
-    let mut plot = LinePlot::new("Heap surface (column collapse, 2000 pellets)", "distance from the heap axis r (mm)", "surface height (mm)");
+    let mut plot = LinePlot::new(
+        "Heap surface (column collapse, 2000 pellets)",
+        "distance from the heap axis r (mm)",
+        "surface height (mm)",
+    );
     plot.curves.push(Curve::new("screwdem surface", profile.iter().map(|p| (p.0 * 1e3, p.1 * 1e3)).collect()));
     if let (Some((a, b)), Some(first), Some(last)) = (fit, fit_points.first(), fit_points.last()) {
         let (r0, r1) = (first.0, last.0);
-        plot.curves.push(Curve::new(format!("fit: {:.1}°", angle.unwrap_or(f64::NAN)), vec![(r0 * 1e3, (a + b * r0) * 1e3), (r1 * 1e3, (a + b * r1) * 1e3)]).styled(Style::Dashed));
+        plot.curves.push(
+            Curve::new(
+                format!("fit: {:.1}°", angle.unwrap_or(f64::NAN)),
+                vec![(r0 * 1e3, (a + b * r0) * 1e3), (r1 * 1e3, (a + b * r1) * 1e3)],
+            )
+            .styled(Style::Dashed),
+        );
         let rm = 0.5 * (r0 + r1);
         let hm = a + b * rm;
         let s16 = 16f64.to_radians().tan();
-        plot.curves.push(Curve::new("16° (paper)", vec![(r0 * 1e3, (hm + s16 * (rm - r0)) * 1e3), (r1 * 1e3, (hm - s16 * (r1 - rm)) * 1e3)]).styled(Style::Dashed));
+        plot.curves.push(
+            Curve::new(
+                "16° (paper)",
+                vec![(r0 * 1e3, (hm + s16 * (rm - r0)) * 1e3), (r1 * 1e3, (hm - s16 * (r1 - rm)) * 1e3)],
+            )
+            .styled(Style::Dashed),
+        );
     }
     if let Some(f) = ctx.figure("repose", &plot) {
-        s.figures.push((f, "Heap surface height against distance from its axis, the fitted slope and a 16° line.".into()));
+        s.figures
+            .push((f, "Heap surface height against distance from its axis, the fitted slope and a 16° line.".into()));
     }
     s.notes.push(
         "Column collapse gives a heap that has run out dynamically; a slowly poured heap can stand a few degrees steeper. \
@@ -853,14 +910,20 @@ struct Figures {
     throughput: Option<f64>,
 }
 
+/// Reads one key figure.
+type Getter = fn(&Figures) -> Option<f64>;
+
 fn figures(v: &Value) -> Figures {
     let x: Vec<f64> = nums(v, "velocity.x_bins").into_iter().map(|x| x.unwrap_or(f64::NAN)).collect();
     let profile = |path: &str| -> Vec<(f64, f64)> {
         x.iter().zip(nums(v, path)).filter_map(|(x, m)| m.map(|m| (*x, m))).collect()
     };
-    let middle = |p: &[(f64, f64)]| -> Vec<f64> { p.iter().filter(|(x, _)| *x >= 0.3 && *x <= 0.7).map(|q| q.1).collect() };
+    let middle =
+        |p: &[(f64, f64)]| -> Vec<f64> { p.iter().filter(|(x, _)| *x >= 0.3 && *x <= 0.7).map(|q| q.1).collect() };
     let spread = |v: &[f64]| -> Option<f64> {
-        (!v.is_empty()).then(|| v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min))
+        (!v.is_empty()).then(|| {
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max) - v.iter().copied().fold(f64::INFINITY, f64::min)
+        })
     };
     let cross = profile("velocity.lab.cross.mean");
     let down = profile("velocity.lab.down.mean");
@@ -902,41 +965,61 @@ fn section_sets(ctx: &Ctx, extra: &[&str]) -> Vec<String> {
 /// periodic section and the whole machine.
 fn profile_rows(s: &mut Section, f: &Figures, label: &str, restricted: bool) {
     let source = "Moysey & Thompson 2005, §3.3 and Fig. 8";
-    let row = Row::new(format!("{label}: cross-channel V_x/V_b, lab frame, mean over x*"), "0.28, flat", source).tol("±0.05");
+    let row =
+        Row::new(format!("{label}: cross-channel V_x/V_b, lab frame, mean over x*"), "0.28, flat", source).tol("±0.05");
     s.rows.push(match f.cross_lab {
-        Some(c) => row.ours(format!("{c:.3}")).diff(format!("{:+.3}", c - 0.28)).verdict(Verdict::of((c - 0.28).abs() <= 0.05)),
+        Some(c) => {
+            row.ours(format!("{c:.3}")).diff(format!("{:+.3}", c - 0.28)).verdict(Verdict::of((c - 0.28).abs() <= 0.05))
+        }
         None => row,
     });
-    let row = Row::new(format!("{label}: cross-channel flatness (max − min over x*)"), "flat (\"constant across the channel\")", source).tol("≤ 0.10");
+    let row = Row::new(
+        format!("{label}: cross-channel flatness (max − min over x*)"),
+        "flat (\"constant across the channel\")",
+        source,
+    )
+    .tol("≤ 0.10");
     s.rows.push(match f.cross_spread {
         Some(c) => row.ours(format!("{c:.3}")).diff(format!("{c:.3}")).verdict(Verdict::of(c <= 0.10)),
         None => row,
     });
     let shape = |adv: Option<f64>, mid: Option<f64>, ret: Option<f64>| -> Option<(bool, String)> {
         let (a, m, r) = (adv?, mid?, ret?);
-        Some((a > 0.0 && r < 0.0 && r.abs() < a.abs(), format!("advancing {a:+.3}, middle {m:+.3}, retreating {r:+.3}")))
+        Some((
+            a > 0.0 && r < 0.0 && r.abs() < a.abs(),
+            format!("advancing {a:+.3}, middle {m:+.3}, retreating {r:+.3}"),
+        ))
     };
     let reference = "positive at the advancing face, negative (smaller) at the retreating face, flat between";
     let lab = shape(f.down_adv_lab, f.down_mid_lab, f.down_ret_lab);
     let screw = shape(f.down_adv_screw, f.down_mid_screw, f.down_ret_screw);
-    let row = Row::new(format!("{label}: down-channel V_z/V_b shape, lab frame"), reference, source).tol("signs and |retreating| < |advancing|");
+    let row = Row::new(format!("{label}: down-channel V_z/V_b shape, lab frame"), reference, source)
+        .tol("signs and |retreating| < |advancing|");
     s.rows.push(match &lab {
-        Some((ok, text)) => row.ours(text.clone()).diff(if *ok { "same shape" } else { "different shape" }).verdict(Verdict::of(*ok)),
+        Some((ok, text)) => {
+            row.ours(text.clone()).diff(if *ok { "same shape" } else { "different shape" }).verdict(Verdict::of(*ok))
+        }
         None => row,
     });
-    let row = Row::new(format!("{label}: down-channel V_z/V_b shape, screw frame"), reference, source).tol("signs and |retreating| < |advancing|");
+    let row = Row::new(format!("{label}: down-channel V_z/V_b shape, screw frame"), reference, source)
+        .tol("signs and |retreating| < |advancing|");
     s.rows.push(match &screw {
-        Some((ok, text)) => row.ours(text.clone()).diff(if *ok { "same shape" } else { "different shape" }).verdict(Verdict::of(*ok)),
+        Some((ok, text)) => {
+            row.ours(text.clone()).diff(if *ok { "same shape" } else { "different shape" }).verdict(Verdict::of(*ok))
+        }
         None => row,
     });
-    let row = Row::new(format!("{label}: down-channel flatness between x* = 0.3 and 0.7, lab frame"), "flat", source).tol("max − min ≤ 0.10");
+    let row = Row::new(format!("{label}: down-channel flatness between x* = 0.3 and 0.7, lab frame"), "flat", source)
+        .tol("max − min ≤ 0.10");
     s.rows.push(match f.down_mid_spread_lab {
         Some(c) => row.ours(format!("{c:.3}")).diff(format!("{c:.3}")).verdict(Verdict::of(c <= 0.10)),
         None => row,
     });
-    let (target, tol, top, above) = if restricted { (5.0, 1.0, "up to 10", 10) } else { (4.0, 1.0, "virtually none above 8", 8) };
+    let (target, tol, top, above) =
+        if restricted { (5.0, 1.0, "up to 10", 10) } else { (4.0, 1.0, "virtually none above 8", 8) };
     let source = "Moysey & Thompson 2005, §3.2 and Fig. 6";
-    let row = Row::new(format!("{label}: mean coordination (pellets and walls)"), format!("≈ {target}"), source).tol(format!("±{tol}"));
+    let row = Row::new(format!("{label}: mean coordination (pellets and walls)"), format!("≈ {target}"), source)
+        .tol(format!("±{tol}"));
     s.rows.push(match f.coordination {
         Some(c) => row
             .ours(format!("{c:.2} (pellet–pellet only {})", opt(f.coordination_pp, 2)))
@@ -945,9 +1028,13 @@ fn profile_rows(s: &mut Section, f: &Figures, label: &str, restricted: bool) {
         None => row,
     });
     if !restricted {
-        let row = Row::new(format!("{label}: fraction of pellets with more than {above} contacts"), top, source).tol("< 2 %");
+        let row =
+            Row::new(format!("{label}: fraction of pellets with more than {above} contacts"), top, source).tol("< 2 %");
         s.rows.push(match f.above_8 {
-            Some(a) => row.ours(format!("{:.2} %", 100.0 * a)).diff(format!("{:.2} %", 100.0 * a)).verdict(Verdict::of(a < 0.02)),
+            Some(a) => row
+                .ours(format!("{:.2} %", 100.0 * a))
+                .diff(format!("{:.2} %", 100.0 * a))
+                .verdict(Verdict::of(a < 0.02)),
             None => row,
         });
     }
@@ -962,7 +1049,11 @@ fn profile_figures(ctx: &Ctx, s: &mut Section, v: &Value, stem: &str, label: &st
         Curve::new(name, pts).with_errors(err)
     };
     for (comp, title) in [("cross", "cross-channel"), ("down", "down-channel")] {
-        let mut plot = LinePlot::new(format!("{label}: {title} velocity"), "x* (advancing 0 → retreating 1)", format!("V_{}/V_b", if comp == "cross" { "x" } else { "z" }));
+        let mut plot = LinePlot::new(
+            format!("{label}: {title} velocity"),
+            "x* (advancing 0 → retreating 1)",
+            format!("V_{}/V_b", if comp == "cross" { "x" } else { "z" }),
+        );
         plot.y_from_zero = true;
         plot.curves.push(curve("lab frame", &format!("velocity.lab.{comp}")));
         plot.curves.push(curve("screw frame", &format!("velocity.screw.{comp}")));
@@ -974,14 +1065,25 @@ fn profile_figures(ctx: &Ctx, s: &mut Section, v: &Value, stem: &str, label: &st
             s.figures.push((f, format!("{label}: {title} velocity over V_b = πDN against x*, lab and screw frames; error bars are the standard deviation of the pellet samples.")));
         }
     }
-    let hist = |p: &str| BarGroup { name: p.to_string(), values: nums(v, p).into_iter().map(|h| h.unwrap_or(f64::NAN)).collect() };
+    let hist = |p: &str| BarGroup {
+        name: p.to_string(),
+        values: nums(v, p).into_iter().map(|h| h.unwrap_or(f64::NAN)).collect(),
+    };
     let mut pp = hist("coordination.histogram");
     pp.name = "pellet–pellet".into();
     let mut all = hist("coordination.histogram_with_walls");
     all.name = "pellets and walls".into();
-    let chart = BarChart { title: format!("{label}: coordination number"), x_label: "contacts per pellet".into(), y_label: "fraction of pellets".into(), groups: vec![pp, all] };
+    let chart = BarChart {
+        title: format!("{label}: coordination number"),
+        x_label: "contacts per pellet".into(),
+        y_label: "fraction of pellets".into(),
+        groups: vec![pp, all],
+    };
     if let Some(f) = ctx.figure(&format!("{stem}_coordination"), &chart) {
-        s.figures.push((f, format!("{label}: distribution of simultaneous contacts per pellet (the last bin holds 15 or more).")));
+        s.figures.push((
+            f,
+            format!("{label}: distribution of simultaneous contacts per pellet (the last bin holds 15 or more)."),
+        ));
     }
 }
 
@@ -1033,7 +1135,7 @@ fn check_numerics(ctx: &mut Ctx) -> Result<Section, String> {
     let seed = ctx.case("screw-section-seed-4", SCREW_SECTION, &section_sets(ctx, &["seed=4"]))?;
     s.runs = vec!["screw-section".into(), "screw-section-dt-half".into(), "screw-section-seed-4".into()];
     let (fb, fh, fs) = (figures(&base), figures(&half), figures(&seed));
-    let items: [(&str, fn(&Figures) -> Option<f64>, f64); 7] = [
+    let items: [(&str, Getter, f64); 7] = [
         ("cross-channel V_x/V_b (lab, mean)", |f| f.cross_lab, 0.01),
         ("down-channel V_z/V_b at the advancing face (lab)", |f| f.down_adv_lab, 0.01),
         ("down-channel V_z/V_b at the retreating face (lab)", |f| f.down_ret_lab, 0.01),
@@ -1042,11 +1144,21 @@ fn check_numerics(ctx: &mut Ctx) -> Result<Section, String> {
         ("fraction with more than 8 contacts", |f| f.above_8, 0.002),
         ("drive torque (N·m)", |f| f.torque, 1e-4),
     ];
-    let mut table = String::from("| figure | dt 4.72e-5, seed 3 | dt 2.36e-5 | Δ (dt/2) | seed 4 | Δ (seed) |\n|---|---|---|---|---|---|\n");
+    let mut table = String::from(
+        "| figure | dt 4.72e-5, seed 3 | dt 2.36e-5 | Δ (dt/2) | seed 4 | Δ (seed) |\n|---|---|---|---|---|---|\n",
+    );
     for (label, get, floor) in items {
         let (b, h, sd) = (get(&fb), get(&fh), get(&fs));
         let row = Row::new(format!("{label}: halving dt"), "converged: |Δdt| ≤ max(2|Δseed|, 5 %)", "this suite");
-        let _ = writeln!(table, "| {label} | {} | {} | {} | {} | {} |", opt(b, 4), opt(h, 4), opt(h.zip(b).map(|(h, b)| h - b), 4), opt(sd, 4), opt(sd.zip(b).map(|(x, b)| x - b), 4));
+        let _ = writeln!(
+            table,
+            "| {label} | {} | {} | {} | {} | {} |",
+            opt(b, 4),
+            opt(h, 4),
+            opt(h.zip(b).map(|(h, b)| h - b), 4),
+            opt(sd, 4),
+            opt(sd.zip(b).map(|(x, b)| x - b), 4)
+        );
         s.rows.push(match (b, h, sd) {
             (Some(b), Some(h), Some(sd)) => {
                 let (dh, ds) = ((h - b).abs(), (sd - b).abs());
@@ -1105,7 +1217,11 @@ fn paper_case(ctx: &mut Ctx, exit: &str, rpm: f64, tag: &str, extra: &[String]) 
 const PAPER_SPEEDS: [f64; 4] = [50.0, 75.0, 100.0, 125.0];
 
 fn histogram_curve(v: &Value, name: &str) -> Curve {
-    let pts = nums(v, "coordination.histogram_with_walls").into_iter().enumerate().map(|(k, h)| (k as f64, h.unwrap_or(f64::NAN))).collect();
+    let pts = nums(v, "coordination.histogram_with_walls")
+        .into_iter()
+        .enumerate()
+        .map(|(k, h)| (k as f64, h.unwrap_or(f64::NAN)))
+        .collect();
     Curve::new(name, pts)
 }
 
@@ -1124,7 +1240,10 @@ fn check_coordination(ctx: &mut Ctx) -> Result<Section, String> {
     for (label, f, target) in [("open", &fo, 4.0), ("restricted", &fr, 5.0)] {
         let row = Row::new(format!("{label}: mean coordination"), format!("≈ {target}"), source).tol("±1");
         s.rows.push(match f.coordination {
-            Some(c) => row.ours(format!("{c:.2} (pellet–pellet {})", opt(f.coordination_pp, 2))).diff(format!("{:+.2}", c - target)).verdict(Verdict::of((c - target).abs() <= 1.0)),
+            Some(c) => row
+                .ours(format!("{c:.2} (pellet–pellet {})", opt(f.coordination_pp, 2)))
+                .diff(format!("{:+.2}", c - target))
+                .verdict(Verdict::of((c - target).abs() <= 1.0)),
             None => row,
         });
     }
@@ -1135,9 +1254,13 @@ fn check_coordination(ctx: &mut Ctx) -> Result<Section, String> {
     });
     let hist = nums(&res, "coordination.histogram_with_walls");
     let largest = hist.iter().enumerate().filter(|(_, h)| h.unwrap_or(0.0) >= 0.01).map(|(k, _)| k).max();
-    let row = Row::new("restricted: largest count held by ≥ 1 % of pellets", "\"a significant portion … up to ten\"", source).tol("9–11");
+    let row =
+        Row::new("restricted: largest count held by ≥ 1 % of pellets", "\"a significant portion … up to ten\"", source)
+            .tol("9–11");
     s.rows.push(match largest {
-        Some(k) => row.ours(format!("{k}")).diff(format!("{:+}", k as i64 - 10)).verdict(Verdict::of((9..=11).contains(&k))),
+        Some(k) => {
+            row.ours(format!("{k}")).diff(format!("{:+}", k as i64 - 10)).verdict(Verdict::of((9..=11).contains(&k)))
+        }
         None => row,
     });
     let row = Row::new("restricted − open mean", "≈ +1 (compaction adds contacts)", source).tol("> 0");
@@ -1145,10 +1268,12 @@ fn check_coordination(ctx: &mut Ctx) -> Result<Section, String> {
         (Some(o), Some(r)) => row.ours(format!("{:+.2}", r - o)).verdict(Verdict::of(r > o)),
         _ => row,
     });
-    let mut plot = LinePlot::new("Coordination number, 100 rpm", "contacts per pellet (pellets and walls)", "fraction of pellets");
+    let mut plot =
+        LinePlot::new("Coordination number, 100 rpm", "contacts per pellet (pellets and walls)", "fraction of pellets");
     plot.curves = vec![histogram_curve(&open, "open"), histogram_curve(&res, "restricted")];
     if let Some(f) = ctx.figure("coordination_100rpm", &plot) {
-        s.figures.push((f, "Distribution of contacts per pellet at 100 rpm, open and restricted (paper Fig. 6).".into()));
+        s.figures
+            .push((f, "Distribution of contacts per pellet at 100 rpm, open and restricted (paper Fig. 6).".into()));
     }
     Ok(s)
 }
@@ -1162,7 +1287,11 @@ fn check_coordination_speed(ctx: &mut Ctx) -> Result<Section, String> {
          10 s (over 60 revolutions).",
     );
     let mut means = Vec::new();
-    let mut plot = LinePlot::new("Coordination number against screw speed, open", "contacts per pellet (pellets and walls)", "fraction of pellets");
+    let mut plot = LinePlot::new(
+        "Coordination number against screw speed, open",
+        "contacts per pellet (pellets and walls)",
+        "fraction of pellets",
+    );
     for rpm in [50.0, 100.0, 200.0, 400.0, 700.0, 1120.0] {
         match paper_case(ctx, "open", rpm, "", &[]) {
             Ok((name, v)) => {
@@ -1187,7 +1316,11 @@ fn check_coordination_speed(ctx: &mut Ctx) -> Result<Section, String> {
     let row = Row::new("1120 rpm: most common contact count", "1 (\"binary collisions\")", source).tol("1");
     s.rows.push(match means.iter().find(|m| m.0 == 1120.0) {
         Some((_, _, h)) if !h.is_empty() => {
-            let mode = h.iter().enumerate().max_by(|a, b| a.1.unwrap_or(0.0).total_cmp(&b.1.unwrap_or(0.0))).map_or(0, |m| m.0);
+            let mode = h
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.unwrap_or(0.0).total_cmp(&b.1.unwrap_or(0.0)))
+                .map_or(0, |m| m.0);
             row.ours(format!("{mode}")).verdict(Verdict::of(mode == 1))
         }
         _ => row,
@@ -1225,13 +1358,18 @@ fn check_velocity(ctx: &mut Ctx) -> Result<Section, String> {
         }
     }
     let values: Vec<f64> = ratios.iter().map(|r| r.1).collect();
-    let spread = values.iter().copied().fold(f64::NEG_INFINITY, f64::max) - values.iter().copied().fold(f64::INFINITY, f64::min);
+    let spread =
+        values.iter().copied().fold(f64::NEG_INFINITY, f64::max) - values.iter().copied().fold(f64::INFINITY, f64::min);
     s.rows.push(
-        Row::new("open: cross-channel ratio against speed, 50–125 rpm", "0.28 at every speed", "Moysey & Thompson 2005, §3.3")
-            .ours(ratios.iter().map(|(r, c)| format!("{r}: {c:.3}")).collect::<Vec<_>>().join(", "))
-            .diff(format!("spread {spread:.3}"))
-            .tol("spread ≤ 0.05")
-            .verdict(if values.len() >= 3 { Verdict::of(spread <= 0.05) } else { Verdict::NotMeasured }),
+        Row::new(
+            "open: cross-channel ratio against speed, 50–125 rpm",
+            "0.28 at every speed",
+            "Moysey & Thompson 2005, §3.3",
+        )
+        .ours(ratios.iter().map(|(r, c)| format!("{r}: {c:.3}")).collect::<Vec<_>>().join(", "))
+        .diff(format!("spread {spread:.3}"))
+        .tol("spread ≤ 0.05")
+        .verdict(if values.len() >= 3 { Verdict::of(spread <= 0.05) } else { Verdict::NotMeasured }),
     );
     Ok(s)
 }
@@ -1254,29 +1392,43 @@ fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
         for rpm in PAPER_SPEEDS {
             let Ok((name, v)) = paper_case(ctx, exit, rpm, "", &[]) else { continue };
             s.runs.push(name);
-            let (g, sd, plug) = (num(&v, "throughput.kg_per_h.mean"), num(&v, "throughput.kg_per_h.std"), num(&v, "throughput.darnell_mol_kg_per_h"));
+            let (g, sd, plug) = (
+                num(&v, "throughput.kg_per_h.mean"),
+                num(&v, "throughput.kg_per_h.std"),
+                num(&v, "throughput.darnell_mol_kg_per_h"),
+            );
             if let (Some(g), Some(p)) = (g, plug) {
                 points.push((rpm, g / rpm));
                 errors.push(sd.unwrap_or(0.0) / rpm);
                 dm.push((rpm, p / rpm));
                 s.rows.push(
-                    Row::new(format!("{exit} {rpm} rpm: G"), format!("below Darnell–Mol {p:.1} kg/h"), "Darnell & Mol 1956 (Tadmor–Klein form)")
-                        .ours(format!("{g:.1} ± {} kg/h", opt(sd, 1)))
-                        .diff(pct(g, p))
-                        .tol("G < G_DM")
-                        .verdict(Verdict::of(g < p)),
+                    Row::new(
+                        format!("{exit} {rpm} rpm: G"),
+                        format!("below Darnell–Mol {p:.1} kg/h"),
+                        "Darnell & Mol 1956 (Tadmor–Klein form)",
+                    )
+                    .ours(format!("{g:.1} ± {} kg/h", opt(sd, 1)))
+                    .diff(pct(g, p))
+                    .tol("G < G_DM")
+                    .verdict(Verdict::of(g < p)),
                 );
             }
         }
         let sp: Vec<f64> = points.iter().filter(|p| p.0 <= 100.0).map(|p| p.1).collect();
         if let Some(m) = mean(&sp).filter(|_| sp.len() >= 2) {
-            let spread = (sp.iter().copied().fold(f64::NEG_INFINITY, f64::max) - sp.iter().copied().fold(f64::INFINITY, f64::min)) / m;
+            let spread = (sp.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                - sp.iter().copied().fold(f64::INFINITY, f64::min))
+                / m;
             s.rows.push(
-                Row::new(format!("{exit}: specific throughput over 50–100 rpm"), "constant", "Darnell & Mol 1956; Moysey & Thompson 2005 §3.3")
-                    .ours(points.iter().map(|(r, g)| format!("{r}: {g:.3}")).collect::<Vec<_>>().join(", "))
-                    .diff(format!("(max − min)/mean {:.1} %", 100.0 * spread))
-                    .tol("≤ 15 %")
-                    .verdict(Verdict::of(spread <= 0.15)),
+                Row::new(
+                    format!("{exit}: specific throughput over 50–100 rpm"),
+                    "constant",
+                    "Darnell & Mol 1956; Moysey & Thompson 2005 §3.3",
+                )
+                .ours(points.iter().map(|(r, g)| format!("{r}: {g:.3}")).collect::<Vec<_>>().join(", "))
+                .diff(format!("(max − min)/mean {:.1} %", 100.0 * spread))
+                .tol("≤ 15 %")
+                .verdict(Verdict::of(spread <= 0.15)),
             );
         }
         plot.curves.push(Curve::new(format!("screwdem, {exit}"), points).with_errors(errors));
@@ -1285,7 +1437,10 @@ fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
         }
     }
     if let Some(f) = ctx.figure("specific_throughput", &plot) {
-        s.figures.push((f, "Specific throughput G/N against speed; error bars: the standard deviation of the discharge rate.".into()));
+        s.figures.push((
+            f,
+            "Specific throughput G/N against speed; error bars: the standard deviation of the discharge rate.".into(),
+        ));
     }
     Ok(s)
 }
@@ -1355,11 +1510,15 @@ fn check_pressure(ctx: &mut Ctx) -> Result<Section, String> {
         let edge = 0.5 * (pts[0].1 + pts[pts.len() - 1].1);
         let max = peak(pts);
         s.rows.push(
-            Row::new(format!("restricted {z} D: pressure near the flights"), "close to zero, maximal mid-channel", source)
-                .ours(format!("edges {edge:.2} kPa, peak {max:.2} kPa"))
-                .diff(format!("edge/peak {:.2}", edge / max))
-                .tol("edge/peak ≤ 0.3")
-                .verdict(Verdict::of(edge <= 0.3 * max)),
+            Row::new(
+                format!("restricted {z} D: pressure near the flights"),
+                "close to zero, maximal mid-channel",
+                source,
+            )
+            .ours(format!("edges {edge:.2} kPa, peak {max:.2} kPa"))
+            .diff(format!("edge/peak {:.2}", edge / max))
+            .tol("edge/peak ≤ 0.3")
+            .verdict(Verdict::of(edge <= 0.3 * max)),
         );
     }
     let op = pressure_profiles(&open);
@@ -1373,7 +1532,8 @@ fn check_pressure(ctx: &mut Ctx) -> Result<Section, String> {
                 _ => Verdict::NotMeasured,
             }),
     );
-    let mut plot = LinePlot::new("Barrel-top pressure, 100 rpm", "x* of the channel under the transducer", "pressure (kPa)");
+    let mut plot =
+        LinePlot::new("Barrel-top pressure, 100 rpm", "x* of the channel under the transducer", "pressure (kPa)");
     for (label, profiles) in [("restricted", &rp), ("open", &op)] {
         for (z, pts) in profiles.iter() {
             let mut c = Curve::new(format!("{label} {z} D"), pts.clone());
@@ -1392,11 +1552,19 @@ fn check_pressure(ctx: &mut Ctx) -> Result<Section, String> {
 /// The RTD of one injection at one plane, rebuilt from the summary.
 fn rtd_of(v: &Value, injection: &str, plane: f64) -> Option<Rtd> {
     let list = at(v, "rtd")?.as_array()?;
-    let e = list.iter().find(|e| e.get("injection").and_then(Value::as_str) == Some(injection) && num(e, "plane_s_d").is_some_and(|p| (p - plane).abs() < 1e-6))?;
+    let e = list.iter().find(|e| {
+        e.get("injection").and_then(Value::as_str) == Some(injection)
+            && num(e, "plane_s_d").is_some_and(|p| (p - plane).abs() < 1e-6)
+    })?;
     let mean = num(e, "mean_residence_time_s")?;
     let lambda: Vec<f64> = nums(e, "lambda").into_iter().flatten().collect();
     let cumulative: Vec<f64> = nums(e, "F").into_iter().flatten().collect();
-    (!lambda.is_empty() && lambda.len() == cumulative.len()).then(|| Rtd { mean, times: lambda.iter().map(|l| l * mean).collect(), lambda, cumulative })
+    (!lambda.is_empty() && lambda.len() == cumulative.len()).then(|| Rtd {
+        mean,
+        times: lambda.iter().map(|l| l * mean).collect(),
+        lambda,
+        cumulative,
+    })
 }
 
 fn check_rtd(ctx: &mut Ctx) -> Result<Section, String> {
@@ -1411,8 +1579,15 @@ fn check_rtd(ctx: &mut Ctx) -> Result<Section, String> {
     let source10 = "Moysey & Thompson 2005, §3.4, Fig. 10";
     let (rn, res) = paper_case(ctx, "restricted", 100.0, "", &[])?;
     s.runs.push(rn);
-    let ks: Vec<(f64, f64)> = (0..=4).filter_map(|p| rtd_of(&res, "feed_throat", p as f64).map(|r| (p as f64, distance_to(&r, perfect_mixing)))).collect();
-    let row = Row::new("restricted 100 rpm, feed-throat tracer: KS distance to perfect mixing at 0 → 4 D", "falls downstream (more mixed)", source9).tol("KS(4 D) < KS(0 D)");
+    let ks: Vec<(f64, f64)> = (0..=4)
+        .filter_map(|p| rtd_of(&res, "feed_throat", p as f64).map(|r| (p as f64, distance_to(&r, perfect_mixing))))
+        .collect();
+    let row = Row::new(
+        "restricted 100 rpm, feed-throat tracer: KS distance to perfect mixing at 0 → 4 D",
+        "falls downstream (more mixed)",
+        source9,
+    )
+    .tol("KS(4 D) < KS(0 D)");
     s.rows.push(match (ks.first(), ks.last()) {
         (Some(a), Some(b)) if ks.len() >= 2 => row
             .ours(ks.iter().map(|(p, k)| format!("{p} D: {k:.3}")).collect::<Vec<_>>().join(", "))
@@ -1425,11 +1600,18 @@ fn check_rtd(ctx: &mut Ctx) -> Result<Section, String> {
     plot.x_range = Some(0.0..2.5);
     for p in 0..=4 {
         if let Some(r) = rtd_of(&res, "feed_throat", p as f64) {
-            plot.curves.push(Curve::new(format!("{p} D"), r.lambda.iter().copied().zip(r.cumulative.iter().copied()).collect()).styled(Style::Line));
+            plot.curves.push(
+                Curve::new(format!("{p} D"), r.lambda.iter().copied().zip(r.cumulative.iter().copied()).collect())
+                    .styled(Style::Line),
+            );
         }
     }
-    plot.curves.push(Curve::new("perfect mixing", (0..=50).map(|k| k as f64 * 0.05).map(|l| (l, perfect_mixing(l))).collect()).styled(Style::Dashed));
-    plot.curves.push(Curve::new("plug flow", vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (2.5, 1.0)]).styled(Style::Dashed));
+    plot.curves.push(
+        Curve::new("perfect mixing", (0..=50).map(|k| k as f64 * 0.05).map(|l| (l, perfect_mixing(l))).collect())
+            .styled(Style::Dashed),
+    );
+    plot.curves
+        .push(Curve::new("plug flow", vec![(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (2.5, 1.0)]).styled(Style::Dashed));
     if let Some(f) = ctx.figure("rtd_restricted_100", &plot) {
         s.figures.push((f, "F(λ) at 0–4 D for the feed-throat tracer, restricted, 100 rpm (paper Fig. 9).".into()));
     }
@@ -1441,9 +1623,16 @@ fn check_rtd(ctx: &mut Ctx) -> Result<Section, String> {
             }
             let ft = rtd_of(&v, "feed_throat", 4.0).map(|r| distance_to(&r, perfect_mixing));
             let sc = rtd_of(&v, "screw_channel", 4.0).map(|r| distance_to(&r, perfect_mixing));
-            let row = Row::new(format!("{exit} {rpm} rpm at 4 D: feed-throat vs screw-channel tracer"), "feed-throat tracer more mixed", source10).tol("KS(feed throat) < KS(channel)");
+            let row = Row::new(
+                format!("{exit} {rpm} rpm at 4 D: feed-throat vs screw-channel tracer"),
+                "feed-throat tracer more mixed",
+                source10,
+            )
+            .tol("KS(feed throat) < KS(channel)");
             s.rows.push(match (ft, sc) {
-                (Some(a), Some(b)) => row.ours(format!("KS {a:.3} vs {b:.3}")).diff(format!("{:+.3}", a - b)).verdict(Verdict::of(a < b)),
+                (Some(a), Some(b)) => {
+                    row.ours(format!("KS {a:.3} vs {b:.3}")).diff(format!("{:+.3}", a - b)).verdict(Verdict::of(a < b))
+                }
                 _ => row,
             });
         }
@@ -1467,17 +1656,26 @@ fn check_temperature(ctx: &mut Ctx) -> Result<Section, String> {
         let (core, wall) = (num(&v, "temperature_c.core_mean"), num(&v, "temperature_c.wall_mean"));
         cores.push((exit, rpm, core));
         if rpm == 100.0 {
-            let row = Row::new(format!("{exit} {rpm} rpm: wall − core temperature"), "several degrees (core colder)", source).tol("≥ 2 °C");
+            let row =
+                Row::new(format!("{exit} {rpm} rpm: wall − core temperature"), "several degrees (core colder)", source)
+                    .tol("≥ 2 °C");
             s.rows.push(match (core, wall) {
-                (Some(c), Some(w)) => row.ours(format!("core {c:.2} °C, near walls {w:.2} °C")).diff(format!("{:+.2} °C", w - c)).verdict(Verdict::of(w - c >= 2.0)),
+                (Some(c), Some(w)) => row
+                    .ours(format!("core {c:.2} °C, near walls {w:.2} °C"))
+                    .diff(format!("{:+.2} °C", w - c))
+                    .verdict(Verdict::of(w - c >= 2.0)),
                 _ => row,
             });
         }
     }
     let at_speed = |rpm: f64| cores.iter().find(|c| c.0 == "open" && c.1 == rpm).and_then(|c| c.2);
-    let row = Row::new("open: core temperature at 125 vs 50 rpm", "colder at higher speed (shorter residence)", source).tol("T(125) < T(50)");
+    let row = Row::new("open: core temperature at 125 vs 50 rpm", "colder at higher speed (shorter residence)", source)
+        .tol("T(125) < T(50)");
     s.rows.push(match (at_speed(50.0), at_speed(125.0)) {
-        (Some(a), Some(b)) => row.ours(format!("{a:.2} °C at 50, {b:.2} °C at 125")).diff(format!("{:+.2} °C", b - a)).verdict(Verdict::of(b < a)),
+        (Some(a), Some(b)) => row
+            .ours(format!("{a:.2} °C at 50, {b:.2} °C at 125"))
+            .diff(format!("{:+.2} °C", b - a))
+            .verdict(Verdict::of(b < a)),
         _ => row,
     });
     Ok(s)
@@ -1494,9 +1692,16 @@ fn check_pulsing(ctx: &mut Ctx) -> Result<Section, String> {
             let Ok((name, v)) = paper_case(ctx, exit, rpm, "", &[]) else { continue };
             s.runs.push(name);
             let f = rpm / 60.0;
-            let row = Row::new(format!("{exit} {rpm} rpm: spectrum peak"), format!("{f:.3} Hz"), "Moysey & Thompson 2005, §3.1").tol("±10 %");
+            let row = Row::new(
+                format!("{exit} {rpm} rpm: spectrum peak"),
+                format!("{f:.3} Hz"),
+                "Moysey & Thompson 2005, §3.1",
+            )
+            .tol("±10 %");
             s.rows.push(match num(&v, "throughput.spectrum_peak_hz") {
-                Some(p) => row.ours(format!("{p:.3} Hz")).diff(pct(p, f)).verdict(Verdict::of((p / f - 1.0).abs() <= 0.1)),
+                Some(p) => {
+                    row.ours(format!("{p:.3} Hz")).diff(pct(p, f)).verdict(Verdict::of((p / f - 1.0).abs() <= 0.1))
+                }
                 None => row,
             });
         }
@@ -1512,13 +1717,15 @@ fn check_seeds(ctx: &mut Ctx) -> Result<Section, String> {
          the seeds of the key figures.",
     );
     let mut all = Vec::new();
-    for (tag, extra) in [("", vec![]), ("seed-101", vec!["seed=101".to_string()]), ("seed-102", vec!["seed=102".to_string()])] {
+    for (tag, extra) in
+        [("", vec![]), ("seed-101", vec!["seed=101".to_string()]), ("seed-102", vec!["seed=102".to_string()])]
+    {
         if let Ok((name, v)) = paper_case(ctx, "open", 100.0, tag, &extra) {
             s.runs.push(name);
             all.push(figures(&v));
         }
     }
-    let items: [(&str, fn(&Figures) -> Option<f64>); 5] = [
+    let items: [(&str, Getter); 5] = [
         ("throughput (kg/h)", |f| f.throughput),
         ("mean coordination", |f| f.coordination),
         ("cross-channel V_x/V_b (lab)", |f| f.cross_lab),
@@ -1527,11 +1734,18 @@ fn check_seeds(ctx: &mut Ctx) -> Result<Section, String> {
     ];
     for (label, get) in items {
         let v: Vec<f64> = all.iter().filter_map(get).collect();
-        let row = Row::new(format!("{label}: seed-to-seed"), "—", "this suite").tol(if label.starts_with("throughput") { "CV ≤ 10 %" } else { "—" });
+        let row = Row::new(format!("{label}: seed-to-seed"), "—", "this suite")
+            .tol(if label.starts_with("throughput") { "CV ≤ 10 %" } else { "—" });
         s.rows.push(match (mean(&v), std_dev(&v)) {
             (Some(m), Some(sd)) => {
-                let r = row.ours(format!("{m:.4} ± {sd:.4} ({} seeds)", v.len())).diff(format!("CV {:.1} %", 100.0 * sd / m.abs()));
-                if label.starts_with("throughput") { r.verdict(Verdict::of(sd / m.abs() <= 0.1)) } else { r.verdict(Verdict::Info) }
+                let r = row
+                    .ours(format!("{m:.4} ± {sd:.4} ({} seeds)", v.len()))
+                    .diff(format!("CV {:.1} %", 100.0 * sd / m.abs()));
+                if label.starts_with("throughput") {
+                    r.verdict(Verdict::of(sd / m.abs() <= 0.1))
+                } else {
+                    r.verdict(Verdict::Info)
+                }
             }
             _ => row,
         });
@@ -1563,7 +1777,12 @@ fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
         let f = figures(&v);
         s.rows.push(
             Row::new(name.clone(), if tag.is_empty() { "default" } else { "variant" }, "this suite")
-                .ours(format!("G {} kg/h, peak p(5 D) {} kPa, coordination {}", opt(f.throughput, 1), opt(p5(&v).flatten_nan(), 2), opt(f.coordination, 2)))
+                .ours(format!(
+                    "G {} kg/h, peak p(5 D) {} kPa, coordination {}",
+                    opt(f.throughput, 1),
+                    opt(p5(&v).flatten_nan(), 2),
+                    opt(f.coordination, 2)
+                ))
                 .tol("— (sensitivity)")
                 .verdict(Verdict::Info),
         );
@@ -1631,9 +1850,16 @@ impl Report<'_> {
         );
         let _ = writeln!(md, "**Result: {}.**\n", self.headline());
         if !self.ctx.sets.is_empty() {
-            let _ = writeln!(md, "**Smoke test:** every case ran with the overrides `{}`; its verdicts do not validate anything.\n", self.ctx.sets.join(" "));
+            let _ = writeln!(
+                md,
+                "**Smoke test:** every case ran with the overrides `{}`; its verdicts do not validate anything.\n",
+                self.ctx.sets.join(" ")
+            );
         }
-        let _ = writeln!(md, "Verdicts: *pass* / *fail* against the stated tolerance; *not-measured* when the run could not give the figure; *info* for a measured figure with no criterion.\n");
+        let _ = writeln!(
+            md,
+            "Verdicts: *pass* / *fail* against the stated tolerance; *not-measured* when the run could not give the figure; *info* for a measured figure with no criterion.\n"
+        );
         let _ = writeln!(md, "## Summary\n\n| check | quantity | verdict |\n|---|---|---|");
         for s in self.sections {
             for r in &s.rows {
@@ -1642,7 +1868,10 @@ impl Report<'_> {
         }
         for s in self.sections {
             let _ = writeln!(md, "\n## `{}`: {}\n\n{}\n", s.name, s.title, s.what);
-            let _ = writeln!(md, "| quantity | reference | source | ours | difference | tolerance | verdict |\n|---|---|---|---|---|---|---|");
+            let _ = writeln!(
+                md,
+                "| quantity | reference | source | ours | difference | tolerance | verdict |\n|---|---|---|---|---|---|---|"
+            );
             for r in &s.rows {
                 let _ = writeln!(
                     md,
@@ -1663,10 +1892,17 @@ impl Report<'_> {
                 let _ = writeln!(md, "\n![{caption}]({f})\n\n*{caption}*");
             }
             if !s.runs.is_empty() {
-                let _ = writeln!(md, "\nRuns: {}", s.runs.iter().map(|r| format!("`runs/{r}`")).collect::<Vec<_>>().join(", "));
+                let _ = writeln!(
+                    md,
+                    "\nRuns: {}",
+                    s.runs.iter().map(|r| format!("`runs/{r}`")).collect::<Vec<_>>().join(", ")
+                );
             }
         }
-        let _ = writeln!(md, "\n## Runs\n\n| case | overrides | wall (s) | particle-steps/s | outcome |\n|---|---|---|---|---|");
+        let _ = writeln!(
+            md,
+            "\n## Runs\n\n| case | overrides | wall (s) | particle-steps/s | outcome |\n|---|---|---|---|---|"
+        );
         for c in &self.ctx.cases {
             let rate = c.summary.as_ref().and_then(|v| num(v, "particle_steps_per_second"));
             let _ = writeln!(
@@ -1704,11 +1940,18 @@ impl Report<'_> {
             esc(&self.headline())
         );
         if !self.ctx.sets.is_empty() {
-            let _ = writeln!(h, "<p><b>Smoke test:</b> every case ran with the overrides <code>{}</code>; its verdicts do not validate anything.</p>", esc(&self.ctx.sets.join(" ")));
+            let _ = writeln!(
+                h,
+                "<p><b>Smoke test:</b> every case ran with the overrides <code>{}</code>; its verdicts do not validate anything.</p>",
+                esc(&self.ctx.sets.join(" "))
+            );
         }
         for s in self.sections {
             let _ = writeln!(h, "<h2><code>{}</code>: {}</h2><p>{}</p>", esc(s.name), esc(&s.title), esc(&s.what));
-            let _ = writeln!(h, "<table><tr><th>quantity</th><th>reference</th><th>source</th><th>ours</th><th>difference</th><th>tolerance</th><th>verdict</th></tr>");
+            let _ = writeln!(
+                h,
+                "<table><tr><th>quantity</th><th>reference</th><th>source</th><th>ours</th><th>difference</th><th>tolerance</th><th>verdict</th></tr>"
+            );
             for r in &s.rows {
                 let _ = writeln!(
                     h,
@@ -1744,10 +1987,17 @@ impl Report<'_> {
                 }
             }
             if !s.runs.is_empty() {
-                let _ = writeln!(h, "<p>Runs: {}</p>", s.runs.iter().map(|r| format!("<code>runs/{}</code>", esc(r))).collect::<Vec<_>>().join(", "));
+                let _ = writeln!(
+                    h,
+                    "<p>Runs: {}</p>",
+                    s.runs.iter().map(|r| format!("<code>runs/{}</code>", esc(r))).collect::<Vec<_>>().join(", ")
+                );
             }
         }
-        let _ = writeln!(h, "<h2>Runs</h2><table><tr><th>case</th><th>overrides</th><th>wall (s)</th><th>particle-steps/s</th><th>outcome</th></tr>");
+        let _ = writeln!(
+            h,
+            "<h2>Runs</h2><table><tr><th>case</th><th>overrides</th><th>wall (s)</th><th>particle-steps/s</th><th>outcome</th></tr>"
+        );
         for c in &self.ctx.cases {
             let rate = c.summary.as_ref().and_then(|v| num(v, "particle_steps_per_second"));
             let _ = writeln!(

@@ -13,7 +13,8 @@ fn screwdem(args: &[&str]) -> Output {
 fn darnell_mol_check_writes_reports() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("v");
-    let o = screwdem(&["validate", "--quick", "--only", "darnell-mol", "--out", out.to_str().unwrap(), "--threads", "1"]);
+    let o =
+        screwdem(&["validate", "--quick", "--only", "darnell-mol", "--out", out.to_str().unwrap(), "--threads", "1"]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
     assert!(stdout.trim_end().lines().last().unwrap().contains("none failed"), "{stdout}");
@@ -55,7 +56,12 @@ fn shortened_screw_section_runs_and_reports() {
     assert!(md.contains("`runs/screw-section`"), "{md}");
     let rows = md.lines().filter(|l| l.starts_with("| screw-section |")).count();
     assert!(rows >= 6, "verdict rows: {rows}\n{md}");
-    assert!(md.lines().filter(|l| l.starts_with("| screw-section |")).all(|l| ["**pass**", "**fail**", "**not-measured**"].iter().any(|v| l.ends_with(&format!("{v} |")))), "{md}");
+    assert!(
+        md.lines()
+            .filter(|l| l.starts_with("| screw-section |"))
+            .all(|l| ["**pass**", "**fail**", "**not-measured**"].iter().any(|v| l.ends_with(&format!("{v} |")))),
+        "{md}"
+    );
     assert!(out.join("figures/section_cross.png").is_file());
 }
 
