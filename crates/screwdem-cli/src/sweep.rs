@@ -224,6 +224,20 @@ pub fn report(
         let chart = Chart { title: label, x_label, y_label: label, series: &series };
         write_chart(&chart, &out.join(format!("sweep-{name}.png")), &out.join(format!("sweep-{name}.svg")))?;
     }
+    // The paper's Fig. 7: the coordination histograms of the finished extruder cases, one curve each.
+    let with_coordination: Vec<PathBuf> = rows
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| r.status == "ok" && r.figures[5].is_some())
+        .map(|(k, _)| case_dir(out, k))
+        .collect();
+    if !with_coordination.is_empty() {
+        screwdem_io::figures::write_coordination_sweep(
+            &with_coordination,
+            &out.join("sweep-coordination-histograms.png"),
+            &out.join("sweep-coordination-histograms.svg"),
+        )?;
+    }
     Ok(rows.iter().filter(|r| r.status != "ok").count())
 }
 

@@ -94,7 +94,7 @@ fn img(plots: &Path, stem: &str, alt: &str) -> Result<String, ReportError> {
 /// A summary value as table text.
 fn cell(v: &serde_json::Value) -> String {
     match v {
-        serde_json::Value::Null => "— (not measured: see warnings)".into(),
+        serde_json::Value::Null => "—".into(),
         serde_json::Value::Number(n) if n.is_u64() || n.is_i64() => n.to_string(),
         serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| format!("{x:.6e}")),
         serde_json::Value::String(s) => escape(s),
@@ -179,12 +179,15 @@ pub fn write_report(dir: &Path) -> Result<(), ReportError> {
     for f in &entries {
         sections.push_str(&figure_section(&plots, f)?);
     }
-    let warnings: String = summary["warnings"]
+    let mut warnings: String = summary["warnings"]
         .as_array()
         .map(|w| w.iter().map(|x| format!("<li>{}</li>\n", escape(x.as_str().unwrap_or("")))).collect())
         .unwrap_or_default();
+    if warnings.is_empty() {
+        warnings = "<li>none</li>\n".into();
+    }
     let html = format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>screwdem report: {name}</title>\n<style>{STYLE}</style></head>\n<body><h1>screwdem report: {name}</h1>\n<table>\n{table}</table>\n<h2>Warnings</h2><ul>\n{warnings}</ul>\n<h2>The paper's figures ({drawn} of {total} drawn)</h2>\n<p>Each figure is set beside the reference statement of Moysey &amp; Thompson (2005). Pictures are in plots/ as PNG and SVG.</p>\n<ul class=\"index\">\n{index}</ul>\n{sections}<h2>Time series</h2>\n{series}</body></html>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>screwdem report: {name}</title>\n<style>{STYLE}</style></head>\n<body><h1>screwdem report: {name}</h1>\n<table>\n{table}</table>\n<p class=\"note\">— : not measured (the warnings say why) or not applicable to this scenario.</p>\n<h2>Warnings</h2><ul>\n{warnings}</ul>\n<h2>The paper's figures ({drawn} of {total} drawn)</h2>\n<p>Each figure is set beside the reference statement of Moysey &amp; Thompson (2005). Pictures are in plots/ as PNG and SVG.</p>\n<ul class=\"index\">\n{index}</ul>\n{sections}<h2>Time series</h2>\n{series}</body></html>\n",
         name = cell(&summary["scenario"]),
         table = summary_table(&summary),
         total = entries.len(),

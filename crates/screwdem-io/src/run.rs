@@ -167,7 +167,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 }
 
 /// Header of `stats.csv`.
-pub const STATS_COLUMNS: [&str; 12] = [
+pub const STATS_COLUMNS: [&str; 13] = [
     "time_s",
     "particles",
     "inserted",
@@ -180,12 +180,13 @@ pub const STATS_COLUMNS: [&str; 12] = [
     "rebuilds",
     "discharged_kg",
     "drive_torque_n_m",
+    "mean_temperature_c",
 ];
 
 /// Header of `trajectory.csv`. Velocities are the leapfrog velocities at t − Δt/2; forces are
-/// the totals evaluated at t − Δt (the last force evaluation).
-pub const TRAJECTORY_COLUMNS: [&str; 14] =
-    ["t", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz"];
+/// the totals evaluated at t − Δt (the last force evaluation); temperature in °C.
+pub const TRAJECTORY_COLUMNS: [&str; 15] =
+    ["t", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz", "fx", "fy", "fz", "temperature_c"];
 
 fn stats_row(sim: &Simulation) -> Vec<f64> {
     let (pairs, walls) = sim.contact_counts();
@@ -203,7 +204,17 @@ fn stats_row(sim: &Simulation) -> Vec<f64> {
         sim.timers.rebuilds as f64,
         sim.counts.removed_mass.iter().sum(),
         drive_torque(sim),
+        mean_temperature_c(sim),
     ]
+}
+
+/// Mass-weighted mean pellet temperature (°C), i.e. Σ m·T / Σ m (for one heat capacity, the
+/// heat content over the total heat capacity); NaN without particles.
+fn mean_temperature_c(sim: &Simulation) -> f64 {
+    let p = &sim.particles;
+    let mass: f64 = p.mass.iter().sum();
+    let weighted: f64 = p.mass.iter().zip(&p.temperature).map(|(m, t)| m * t).sum();
+    weighted / mass - crate::scenario::CELSIUS_TO_KELVIN
 }
 
 /// Torque (N·m) that the drive must apply to keep the rotating walls turning: the particles'
@@ -224,7 +235,24 @@ fn trajectory_rows(sim: &Simulation, ids: &[u64], table: &mut CsvTable) {
     for &id in ids {
         if let Some(s) = p.slot_of(id) {
             let (x, v, w, f) = (p.position[s], p.velocity[s], p.angular_velocity[s], p.force[s]);
-            table.push(vec![sim.time, id as f64, x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z]);
+            let temperature = p.temperature[s] - crate::scenario::CELSIUS_TO_KELVIN;
+            table.push(vec![
+                sim.time,
+                id as f64,
+                x.x,
+                x.y,
+                x.z,
+                v.x,
+                v.y,
+                v.z,
+                w.x,
+                w.y,
+                w.z,
+                f.x,
+                f.y,
+                f.z,
+                temperature,
+            ]);
         }
     }
 }
@@ -300,6 +328,18 @@ pub struct Coordination {
     pub region_s_d: [f64; 2],
     /// Pellet samples averaged (pellets × output rows in the window).
     pub samples: u64,
+}
+
+/// `profiles/coordination.csv`: contacts, fraction (pellet–pellet), fraction_with_walls.
+fn write_coordination_profile(out: &Path, c: &Coordination) -> Result<(), RunError> {
+    let mut table = CsvTable::new(&["contacts", "fraction", "fraction_with_walls"]);
+    for (k, (a, b)) in c.histogram.iter().zip(&c.histogram_with_walls).enumerate() {
+        table.push(vec![k as f64, *a, *b]);
+    }
+    let dir = out.join("profiles");
+    std::fs::create_dir_all(&dir).map_err(io_err(&dir))?;
+    let path = dir.join("coordination.csv");
+    table.write(&path).map_err(io_err(&path))
 }
 
 /// The coordination figures over the rows from `t0` on.
@@ -679,6 +719,9 @@ fn drive(
         t.planes = probe_figures.planes;
     }
     let coordination = coordination_figures(scenario, &driver, 0.5 * sim.time);
+    if let Some(c) = &coordination {
+        write_coordination_profile(out, c)?;
+    }
     if scenario.extruder.is_some() && coordination.is_none() {
         figure_warnings.push(format!(
             "coordination: no pellet in the section s = {:?} D during the averaging window; run longer",

@@ -107,7 +107,7 @@ fn make_run(dir: &Path, rpm: f64) {
         &screwdem_io::run::STATS_COLUMNS.join(","),
         (0..6).map(|k| {
             let t = 0.5 * k as f64;
-            vec![t, 300.0, 400.0, 100.0, 0.0, 1e-3, 1e-4, 900.0, 300.0, 10.0, 0.01 * t, 1.2]
+            vec![t, 300.0, 400.0, 100.0, 0.0, 1e-3, 1e-4, 900.0, 300.0, 10.0, 0.01 * t, 1.2, 25.0]
         }),
     );
     // Cumulative masses whose rate is 20 kg/h + 5 kg/h · sin(2π f t): pulsing at the screw frequency.

@@ -147,22 +147,33 @@ pub(super) fn probes(
     };
     let mid = 0.5 * (s_min + s_max);
     let periodic = info.periodic_leads.is_some();
+    // A shortened machine may end before a paper default: defaults outside the screw fall back
+    // to the middle of the conveying zone (or are left out of a list); given planes must fit.
+    let conveying_mid = if periodic { mid } else { 0.5 * s_max.max(0.0) };
+    let fits = |s: f64| (s_min..=s_max).contains(&s);
     let plane = |path: KeyPath, v: Option<f64>, default: f64| -> Result<f64, ScenarioError> {
-        let s = v.unwrap_or(if periodic { mid } else { default });
-        if (s_min..=s_max).contains(&s) {
+        let s = match v {
+            Some(s) => s,
+            None if periodic => mid,
+            None if fits(default) => default,
+            None => conveying_mid,
+        };
+        if fits(s) {
             Ok(s)
         } else {
             Err(ctx.err(&path, format!("got {s} D; a plane must lie within the screw, s = {s_min:.3}–{s_max:.3} D")))
         }
     };
     let planes = |path: KeyPath, v: Option<&Vec<f64>>, default: &[f64]| -> Result<Vec<f64>, ScenarioError> {
-        let list = match v {
-            Some(l) if l.is_empty() => return Err(ctx.err(&path, "give at least one plane")),
-            Some(l) => l.clone(),
-            None if periodic => vec![mid],
-            None => default.to_vec(),
-        };
-        list.iter().enumerate().map(|(k, &s)| plane(path.index(k), Some(s), s)).collect()
+        match v {
+            Some(l) if l.is_empty() => Err(ctx.err(&path, "give at least one plane")),
+            Some(l) => l.iter().enumerate().map(|(k, &s)| plane(path.index(k), Some(s), s)).collect(),
+            None if periodic => Ok(vec![mid]),
+            None => {
+                let inside: Vec<f64> = default.iter().copied().filter(|&s| fits(s)).collect();
+                Ok(if inside.is_empty() { vec![conveying_mid] } else { inside })
+            }
+        }
     };
     let thickness = |path: KeyPath, v: Option<f64>| -> Result<f64, ScenarioError> {
         Ok(ctx.positive(&path, v.unwrap_or(0.1), "D")? * d)
