@@ -849,7 +849,7 @@ fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
     });
     s.rows.push(
         Row::new("heap at rest at the end", "kinetic energy ≪ one pellet dropped by its diameter (4e-7 J)", "—")
-            .ours(format!("{} J, {} pellets on the base", opt(ke, 2), heap.len()))
+            .ours(format!("{} J, {} pellets on the base", ke.map_or("—".into(), |e| format!("{e:.1e}")), heap.len()))
             .tol("< 1e-7 J")
             .verdict(ke.map_or(Verdict::NotMeasured, |e| Verdict::of(e < 1e-7))),
     );
@@ -1412,6 +1412,11 @@ fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
                     .tol("G < G_DM")
                     .verdict(Verdict::of(g < p)),
                 );
+            } else {
+                s.rows.push(
+                    Row::new(format!("{exit} {rpm} rpm: G"), "below Darnell–Mol", "Darnell & Mol 1956")
+                        .ours("not measured: no steady discharge (see the run's warnings)"),
+                );
             }
         }
         let sp: Vec<f64> = points.iter().filter(|p| p.0 <= 100.0).map(|p| p.1).collect();
@@ -1476,9 +1481,10 @@ fn check_pressure(ctx: &mut Ctx) -> Result<Section, String> {
     let source = "Moysey & Thompson 2005, §3.1, Fig. 5";
     let peak = |pts: &[(f64, f64)]| pts.iter().map(|p| p.1).fold(f64::NAN, f64::max);
     let rp = pressure_profiles(&res);
-    let peaks: Vec<(f64, f64)> = rp.iter().map(|(z, p)| (*z, peak(p))).collect();
+    // Planes without samples (no pellets under the transducer yet) are left out.
+    let peaks: Vec<(f64, f64)> = rp.iter().map(|(z, p)| (*z, peak(p))).filter(|p| p.1.is_finite()).collect();
     let text = peaks.iter().map(|(z, p)| format!("{z} D: {p:.1} kPa")).collect::<Vec<_>>().join(", ");
-    let last = peaks.last().map(|p| p.1);
+    let last = peaks.last().filter(|p| rp.last().is_some_and(|q| q.0 == p.0)).map(|p| p.1);
     s.rows.push(
         Row::new("restricted: mid-channel pressure at 5 D", "order 15 kPa", source)
             .ours(text.clone())
@@ -1763,8 +1769,8 @@ fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
     let p5 = |v: &Value| pressure_profiles(v).last().map(|(_, p)| p.iter().map(|q| q.1).fold(f64::NAN, f64::max));
     let variants: Vec<(&str, &str, Vec<String>)> = vec![
         ("restricted", "", vec![]),
-        ("restricted", "gap-3.5mm", vec!["extruder.torpedo.gap=0.0035".into()]),
-        ("restricted", "gap-5.5mm", vec!["extruder.torpedo.gap=0.0055".into()]),
+        ("restricted", "gap-3.5mm", vec!["operation.torpedo.gap=0.0035".into()]),
+        ("restricted", "gap-5.5mm", vec!["operation.torpedo.gap=0.0055".into()]),
         ("restricted", "transducer-4mm", vec!["probes.pressure.diameter=0.004".into()]),
         ("restricted", "transducer-10mm", vec!["probes.pressure.diameter=0.010".into()]),
         ("open", "", vec![]),
