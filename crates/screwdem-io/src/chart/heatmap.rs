@@ -89,7 +89,7 @@ impl Draw for HeatMap {
     fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), String> {
         root.fill(&WHITE).map_err(draw_err)?;
         let inner = root.titled(&self.title, title_font()).map_err(draw_err)?;
-        let (main, bar) = inner.split_horizontally(HEAT_SIZE.0 - 190);
+        let (main, bar) = inner.split_horizontally(HEAT_SIZE.0 - 210);
         let (xe, ye) = (edges(&self.x), edges(&self.y));
         let (Some(x0), Some(x1), Some(y0), Some(y1)) = (xe.first(), xe.last(), ye.first(), ye.last()) else {
             return Err("a heat map needs at least one cell".into());
@@ -117,6 +117,8 @@ impl Draw for HeatMap {
             }
         }
         c.draw_series(cells).map_err(draw_err)?;
+        // Cell labels with enough decimals to tell cells apart over the value range.
+        let decimals = if hi - lo < 1.0 { 2 } else { 1 };
         if self.x.len() * self.y.len() <= 100 {
             let labels = self.values.iter().enumerate().take(self.x.len()).flat_map(|(i, column)| {
                 column.iter().enumerate().take(self.y.len()).filter_map(move |(j, v)| {
@@ -126,7 +128,7 @@ impl Draw for HeatMap {
                         .into_font()
                         .color(if light { &WHITE } else { &BLACK })
                         .pos(Pos::new(HPos::Center, VPos::Center));
-                    Some(Text::new(format!("{v:.1}"), (self.x[i], self.y[j]), style))
+                    Some(Text::new(format!("{v:.decimals$}"), (self.x[i], self.y[j]), style))
                 })
             });
             c.draw_series(labels).map_err(draw_err)?;
@@ -135,7 +137,8 @@ impl Draw for HeatMap {
             .margin_top(20)
             .margin_bottom(75)
             .margin_left(10)
-            .right_y_label_area_size(120)
+            .margin_right(30)
+            .right_y_label_area_size(110)
             .build_cartesian_2d(0.0..1.0, lo..hi)
             .map_err(draw_err)?;
         b.configure_mesh()
