@@ -177,6 +177,10 @@ enum Command {
         /// time.duration=0.05 for a smoke test of the suite (its verdicts then mean little).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
+        /// Reuse cases that an earlier invocation finished in the same --out with the same version
+        /// and overrides (to run the long suite in pieces, or to redo the report).
+        #[arg(long)]
+        reuse: bool,
     },
     /// List the built-in presets.
     Presets,
@@ -258,7 +262,9 @@ fn main() -> ExitCode {
                 })
             }
         },
-        Command::Validate { quick, out, threads, only, sets } => validate_command(quick, out, threads, only, sets),
+        Command::Validate { quick, out, threads, only, sets, reuse } => {
+            validate_command(quick, out, threads, only, sets, reuse)
+        }
         Command::Presets => {
             for p in presets::PRESETS {
                 println!("{:<24} {}", p.name, p.description);
@@ -586,6 +592,7 @@ fn validate_command(
     threads: Option<usize>,
     only: Vec<String>,
     sets: Vec<String>,
+    reuse: bool,
 ) -> ExitCode {
     let unknown: Vec<&String> = only.iter().filter(|n| !validate::check_names().contains(&n.as_str())).collect();
     if !unknown.is_empty() {
@@ -604,7 +611,8 @@ fn validate_command(
         eprintln!("error: --set `{bad}`: expected KEY=VALUE");
         return ExitCode::from(EXIT_BAD_INPUT);
     }
-    let opts = validate::Options { quick, out: out.clone(), threads, only, sets, interrupt: Some(interrupt_flag()) };
+    let opts =
+        validate::Options { quick, out: out.clone(), threads, only, sets, reuse, interrupt: Some(interrupt_flag()) };
     let report = out.join("validation.md");
     match validate::validate(&opts) {
         Ok(validate::Outcome::Completed { failed, not_measured, total }) => {

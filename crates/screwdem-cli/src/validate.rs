@@ -44,6 +44,9 @@ pub struct Options {
     /// `key=value` overrides applied to every case after its own (a smoke test of the suite:
     /// verdicts of shortened runs mean little).
     pub sets: Vec<String>,
+    /// Reuse the cases already finished in `out/runs/` by an earlier invocation with the same
+    /// version and overrides (a long suite run in pieces).
+    pub reuse: bool,
     pub interrupt: Option<Arc<AtomicBool>>,
 }
 
@@ -289,6 +292,8 @@ struct Ctx {
     interrupt: Option<Arc<AtomicBool>>,
     /// Overrides applied to every case after its own.
     sets: Vec<String>,
+    /// Reuse finished cases of an earlier invocation with the same overrides.
+    reuse: bool,
     cases: Vec<CaseRecord>,
     interrupted: bool,
 }
@@ -305,6 +310,20 @@ impl Ctx {
         let dir = self.out.join("runs").join(name);
         let sets: Vec<String> = sets.iter().chain(&self.sets).cloned().collect();
         let sets = sets.as_slice();
+        let stamp = serde_json::json!({ "version": env!("CARGO_PKG_VERSION"), "case": name, "sets": sets });
+        if self.reuse
+            && let Some(v) = reusable(&dir, &stamp)
+        {
+            eprintln!("validate: case `{name}` reused from {}", dir.display());
+            self.cases.push(CaseRecord {
+                name: name.to_string(),
+                sets: sets.to_vec(),
+                wall_s: 0.0,
+                summary: Some(v.clone()),
+                error: None,
+            });
+            return Ok(v);
+        }
         let started = Instant::now();
         eprintln!("validate: case `{name}` {}", sets.join(" "));
         let result = (|| -> Result<Value, String> {
@@ -327,7 +346,10 @@ impl Ctx {
             if summary.particles.lost > 0 {
                 return Err(format!("{} pellets lost (escaped their walls)", summary.particles.lost));
             }
-            serde_json::to_value(&summary).map_err(|e| e.to_string())
+            let v = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
+            std::fs::write(dir.join("validate-case.json"), stamp.to_string())
+                .map_err(|e| format!("cannot write {}: {e}", dir.join("validate-case.json").display()))?;
+            Ok(v)
         })();
         let wall_s = started.elapsed().as_secs_f64();
         match &result {
@@ -359,6 +381,16 @@ impl Ctx {
             }
         }
     }
+}
+
+/// The summary of a finished case in `dir` that ran with exactly `stamp` (same version, case
+/// and overrides), for `--reuse`.
+fn reusable(dir: &Path, stamp: &Value) -> Option<Value> {
+    let recorded: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("validate-case.json")).ok()?).ok()?;
+    if &recorded != stamp {
+        return None;
+    }
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()
 }
 
 /// Progress lines at most every 20 s of wall time.
@@ -393,6 +425,7 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
         threads: opts.threads,
         interrupt: opts.interrupt.clone(),
         sets: opts.sets.clone(),
+        reuse: opts.reuse,
         cases: Vec::new(),
         interrupted: false,
     };
@@ -419,6 +452,8 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
             }
         };
         sections.push(section);
+        // The report so far, after every check: a long suite that is stopped leaves one.
+        write_report(opts, &date, started.elapsed().as_secs_f64(), &sections, &ctx)?;
         if ctx.interrupted {
             break;
         }
@@ -429,12 +464,7 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
     let not_measured = rows.iter().filter(|r| r.verdict == Verdict::NotMeasured).count();
     let failed_runs: Vec<String> =
         ctx.cases.iter().filter_map(|c| c.error.as_ref().map(|e| format!("{}: {e}", c.name))).collect();
-    let report =
-        Report { quick: opts.quick, date: &date, wall_s: wall, threads: opts.threads, sections: &sections, ctx: &ctx };
-    let md = report.markdown();
-    std::fs::write(opts.out.join("validation.md"), md).map_err(|e| format!("cannot write validation.md: {e}"))?;
-    let html = report.html();
-    std::fs::write(opts.out.join("validation.html"), html).map_err(|e| format!("cannot write validation.html: {e}"))?;
+    write_report(opts, &date, wall, &sections, &ctx)?;
     if ctx.interrupted {
         return Ok(Outcome::Interrupted);
     }
@@ -442,6 +472,15 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
         return Ok(Outcome::RunFailed(failed_runs));
     }
     Ok(Outcome::Completed { failed, not_measured, total: rows.len() })
+}
+
+/// Writes `validation.md` and `validation.html` of the sections so far.
+fn write_report(opts: &Options, date: &str, wall_s: f64, sections: &[Section], ctx: &Ctx) -> Result<(), String> {
+    let report = Report { quick: opts.quick, date, wall_s, threads: opts.threads, sections, ctx };
+    let md = report.markdown();
+    std::fs::write(opts.out.join("validation.md"), md).map_err(|e| format!("cannot write validation.md: {e}"))?;
+    let html = report.html();
+    std::fs::write(opts.out.join("validation.html"), html).map_err(|e| format!("cannot write validation.html: {e}"))
 }
 
 // ---------------------------------------------------------------------------------------------

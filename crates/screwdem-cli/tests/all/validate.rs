@@ -63,6 +63,20 @@ fn shortened_screw_section_runs_and_reports() {
         "{md}"
     );
     assert!(out.join("figures/section_cross.png").is_file());
+    // The same invocation with --reuse takes the finished case instead of running it again.
+    let mut args = vec!["validate", "--quick", "--only", "screw-section", "--out", out.to_str().unwrap(), "--reuse"];
+    args.extend(["--set", "time.duration=0.04", "--set", "probes.average_from=0.02", "--set", "output.interval=0.005"]);
+    let again = screwdem(&args);
+    assert!(again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("case `screw-section` reused"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("validation.md"))
+            .unwrap()
+            .lines()
+            .filter(|l| l.starts_with("| screw-section |"))
+            .count(),
+        rows
+    );
 }
 
 /// An unknown check and a missing --out are usage errors (exit 2).
