@@ -176,3 +176,54 @@ fn short_extruder_run_reports_every_probe() {
     assert!(out.join("snapshots/index.csv").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The probe accumulators are part of the checkpoint: a run of the paper's machine stopped
+/// halfway and resumed gives the same profiles, tracer crossings, throughput series and probe
+/// figures as the run in one go.
+#[test]
+fn probes_resume_bit_for_bit() {
+    let dir = scratch("resume");
+    let run = |out: &PathBuf, duration: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_screwdem"))
+            .args(["run", "--preset", "moysey2005-open", "--quiet", "--out"])
+            .arg(out)
+            .args(["--set", &format!("time.duration={duration}")])
+            .args(["--set", "probes.average_from=0.005", "--set", "probes.interval=0.002"])
+            // No hopper and a shallow feed slab, so that pellets are in the throat layer at once.
+            .args(["--set", "extruder.hopper_height=0", "--set", "feed.depth=0.015"])
+            .args(["--set", "probes.rtd.inject_at=0.012", "--set", "probes.snapshots=[0.01, 0.019]"])
+            .args(["--set", "output.interval=0.002"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (whole, halves) = (dir.join("whole"), dir.join("halves"));
+    run(&whole, "0.04");
+    run(&halves, "0.02");
+    let o = Command::new(env!("CARGO_BIN_EXE_screwdem"))
+        .args(["resume", halves.to_str().unwrap(), "--duration", "0.04", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for file in [
+        "throughput.csv",
+        "profiles/fill_degree.csv",
+        "profiles/throat_velocity.csv",
+        "profiles/rtd_feed_throat.csv",
+        "snapshots/index.csv",
+        "snapshots/snapshot_001.csv",
+    ] {
+        let read = |d: &PathBuf| std::fs::read(d.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(read(&whole) == read(&halves), "{file} differs after resuming");
+    }
+    let summary = |d: &PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (summary(&whole), summary(&halves));
+    for key in ["velocity", "pressure_kpa", "temperature_c", "rtd", "fill_degree", "throughput"] {
+        assert_eq!(a[key], b[key], "summary `{key}` differs after resuming");
+    }
+    let tracers = a["rtd"].as_array().expect("tracers were tagged")[0]["tracers"].as_u64().unwrap();
+    assert!(tracers > 0, "the feed-throat layer holds tracers");
+    let _ = std::fs::remove_dir_all(&dir);
+}
