@@ -255,6 +255,13 @@ const CHECKS: &[CheckDef] = &[
         run: check_pulsing,
     },
     CheckDef {
+        name: "feed",
+        quick: false,
+        full: true,
+        summary: "the screw fills from the hopper; recirculation in the feed opening",
+        run: check_feed,
+    },
+    CheckDef {
         name: "seeds",
         quick: false,
         full: true,
@@ -1750,6 +1757,76 @@ fn check_pulsing(ctx: &mut Ctx) -> Result<Section, String> {
                 None => row,
             });
         }
+    }
+    Ok(s)
+}
+
+/// Barrel radius of the paper's machine (m).
+const BARREL_RADIUS: f64 = 0.0254;
+
+/// Mean vertical velocity (m/s) of the throat mid-plane bins above the barrel top (y > R_b)
+/// behind (z < 0) and ahead of (z > 0) the opening's centre, with the fraction of upward bins
+/// in each half, from `profiles/throat_velocity.csv`.
+fn throat_halves(dir: &Path) -> Result<[(f64, f64); 2], String> {
+    let (header, rows) = read_csv(&dir.join("profiles/throat_velocity.csv"))?;
+    let (z, y, vy) = (column(&header, "z_m")?, column(&header, "y_m")?, column(&header, "vy_m_s")?);
+    let half = |front: bool| -> Result<(f64, f64), String> {
+        let v: Vec<f64> =
+            rows.iter().filter(|r| r[y] > BARREL_RADIUS && (r[z] > 0.0) == front).map(|r| r[vy]).collect();
+        let m = mean(&v).ok_or("no throat bin above the barrel in this half")?;
+        Ok((m, v.iter().filter(|&&x| x > 0.0).count() as f64 / v.len() as f64))
+    };
+    Ok([half(false)?, half(true)?])
+}
+
+fn check_feed(ctx: &mut Ctx) -> Result<Section, String> {
+    let mut s = Section::new(
+        "feed",
+        "Solids inflow: the screw fills from the hopper; recirculation in the feed opening",
+        "Fill degree of the channel beyond the opening (s = 0–4 D) over the averaging window, and the mean vertical velocity of the feed throat's mid-plane bins (profiles/throat_velocity.csv) behind and ahead of the opening's centre.",
+    );
+    for rpm in [75.0, 100.0] {
+        let Ok((name, v)) = paper_case(ctx, "open", rpm, "", &[]) else { continue };
+        s.runs.push(name.clone());
+        let (s_d, fraction) = (nums(&v, "fill_degree.s_d"), nums(&v, "fill_degree.fraction"));
+        let conveying: Vec<f64> = s_d
+            .iter()
+            .zip(&fraction)
+            .filter_map(|(a, f)| Some((a.as_ref()?, f.as_ref()?)))
+            .filter(|(a, _)| (0.0..=4.0).contains(*a))
+            .map(|(_, f)| *f)
+            .collect();
+        let row = Row::new(
+            format!("open {rpm} rpm: fill degree over s = 0–4 D"),
+            "filled from the hopper (flood feeding) within 2–5 s",
+            "Moysey & Thompson 2005, Fig. 3 and §3.1",
+        )
+        .tol("≥ 0.3 (a loose packing fills 0.55–0.6)");
+        s.rows.push(match mean(&conveying) {
+            Some(f) => row.ours(format!("{f:.3}")).verdict(Verdict::of(f >= 0.3)),
+            None => row,
+        });
+        let row = Row::new(
+            format!("open {rpm} rpm: recirculation in the feed opening"),
+            "pellets at the back drawn down into the screw, pushed up at the front",
+            "Moysey & Thompson 2005, Fig. 3 and §3.1",
+        )
+        .tol(
+            "back half moving down (mean v_y < 0) and a larger share of upward bins ahead of the centre than behind it",
+        );
+        s.rows.push(match throat_halves(&ctx.run_dir(&name)) {
+            Ok([(back, up_back), (front, up_front)]) => row
+                .ours(format!(
+                    "mean v_y back {back:.4} m/s ({:.0} % bins up), front {front:.4} m/s ({:.0} % up)",
+                    100.0 * up_back,
+                    100.0 * up_front
+                ))
+                .verdict(Verdict::of(back < 0.0 && up_front > up_back)),
+            Err(e) => {
+                s.notes.push(format!("{name}: {e}"));
+                row
+            }
+        });
     }
     Ok(s)
 }
