@@ -21,7 +21,11 @@ const RTD_PLANES: [f64; 5] = [0.0, 1.0, 2.0, 3.0, 4.0];
 /// Default transducer diameter (m): a commercial melt-pressure transducer face. The paper does
 /// not give it; docs/validation.md reports the sensitivity.
 const TRANSDUCER_DIAMETER: f64 = 0.006;
-/// Samples per screw revolution (paper: pressure 10 times per revolution).
+/// Samples per screw revolution (paper: pressure 10 times per revolution). The default interval
+/// adds 1/bins of a sample per revolution (10.1 per revolution with 10 bins): exactly 10 would
+/// put every revolution's samples at the same 10 flight positions under the transducer, and
+/// bins between them, next to the flights, would stay empty; the detuned samples sweep the
+/// whole channel every `bins` revolutions.
 const SAMPLES_PER_REVOLUTION: f64 = 10.0;
 /// Snapshot pictures (paper Figs. 3–4: 8 images 0.5 s apart from the tracer injection).
 const SNAPSHOTS: usize = 8;
@@ -180,9 +184,10 @@ pub(super) fn probes(
     };
 
     let omega_rev = info.screw_rpm / 60.0;
+    let pressure_bins = count(ctx, &p.key("pressure").key("bins"), raw.pressure.as_ref().and_then(|p| p.bins), 10)?;
     let interval = match raw.interval {
         Some(v) => ctx.positive(&p.key("interval"), v, "s")?,
-        None if omega_rev > 0.0 => 1.0 / (SAMPLES_PER_REVOLUTION * omega_rev),
+        None if omega_rev > 0.0 => 1.0 / ((SAMPLES_PER_REVOLUTION + 1.0 / pressure_bins as f64) * omega_rev),
         None => duration / 100.0,
     };
     let average_from = match raw.average_from {
@@ -230,7 +235,7 @@ pub(super) fn probes(
     let pressure = PressureSpec {
         planes_s_d: planes(pp.key("planes"), pr.and_then(|p| p.planes.as_ref()), &PRESSURE_PLANES)?,
         diameter,
-        bins: count(ctx, &pp.key("bins"), pr.and_then(|p| p.bins), 10)?,
+        bins: pressure_bins,
     };
 
     let rp = p.key("rtd");
