@@ -91,12 +91,27 @@ fn img(plots: &Path, stem: &str, alt: &str) -> Result<String, ReportError> {
     Ok(format!("<img alt=\"{}\" src=\"data:image/png;base64,{}\">", escape(alt), base64(&bytes)))
 }
 
+/// `x` to 6 significant digits: plain between 1e-3 and 1e6 (trailing zeros dropped), in
+/// scientific notation beyond.
+fn significant(x: f64) -> String {
+    let magnitude = x.abs();
+    if x == 0.0 || !x.is_finite() {
+        return x.to_string();
+    }
+    if !(1e-3..1e6).contains(&magnitude) {
+        return format!("{x:.5e}");
+    }
+    let decimals = (5 - magnitude.log10().floor() as i32).max(0) as usize;
+    let text = format!("{x:.decimals$}");
+    if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_string() } else { text }
+}
+
 /// A summary value as table text.
 fn cell(v: &serde_json::Value) -> String {
     match v {
         serde_json::Value::Null => "—".into(),
         serde_json::Value::Number(n) if n.is_u64() || n.is_i64() => n.to_string(),
-        serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), |x| format!("{x:.6e}")),
+        serde_json::Value::Number(n) => n.as_f64().map_or(n.to_string(), significant),
         serde_json::Value::String(s) => escape(s),
         other => escape(&other.to_string()),
     }
@@ -208,6 +223,23 @@ mod tests {
     fn base64_vectors() {
         for (input, out) in [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foobar", "Zm9vYmFy")] {
             assert_eq!(super::base64(input.as_bytes()), out);
+        }
+    }
+
+    #[test]
+    fn table_numbers_have_six_significant_digits() {
+        for (x, text) in [
+            (100.0, "100"),
+            (2.499995, "2.5"),
+            (96.164522, "96.1645"),
+            (0.0453538, "0.0453538"),
+            (1.0, "1"),
+            (0.0, "0"),
+            (1.078270e6, "1.07827e6"),
+            (2.5e-5, "2.50000e-5"),
+            (-12.5, "-12.5"),
+        ] {
+            assert_eq!(super::significant(x), text, "{x}");
         }
     }
 }
