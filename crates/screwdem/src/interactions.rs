@@ -9,6 +9,7 @@ use crate::contact::ContactHistory;
 use crate::particles::ParticleId;
 use crate::walls::MAX_FEATURES;
 use glam::DVec3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// History of a touching pair, keyed by the ids of its two particles (`a` < `b`).
@@ -63,7 +64,8 @@ impl PairContacts {
                 SavedPair { a: x.min(y), b: x.max(y), history: self.history[k] }
             })
             .collect();
-        saved.sort_unstable_by_key(|s| (s.a, s.b));
+        // Keys are unique, so the parallel sort gives the one order whatever the thread count.
+        saved.par_sort_unstable_by_key(|s| (s.a, s.b));
         saved
     }
 
@@ -72,22 +74,19 @@ impl PairContacts {
         let n = ids.len();
         self.i = pairs.iter().map(|p| p.0).collect();
         self.j = pairs.iter().map(|p| p.1).collect();
-        self.history = Vec::with_capacity(pairs.len());
-        self.touching = Vec::with_capacity(pairs.len());
-        for &(i, j) in pairs {
-            let (x, y) = (ids[i as usize], ids[j as usize]);
-            let key = (x.min(y), x.max(y));
-            match saved.binary_search_by_key(&key, |s| (s.a, s.b)) {
-                Ok(k) => {
-                    self.history.push(saved[k].history);
-                    self.touching.push(true);
+        // Each candidate looks up its history independently; collecting in pair order keeps the
+        // result the same for any thread count.
+        (self.history, self.touching) = pairs
+            .par_iter()
+            .with_min_len(1024)
+            .map(|&(i, j)| {
+                let (x, y) = (ids[i as usize], ids[j as usize]);
+                match saved.binary_search_by_key(&(x.min(y), x.max(y)), |s| (s.a, s.b)) {
+                    Ok(k) => (saved[k].history, true),
+                    Err(_) => (ContactHistory::default(), false),
                 }
-                Err(_) => {
-                    self.history.push(ContactHistory::default());
-                    self.touching.push(false);
-                }
-            }
-        }
+            })
+            .unzip();
         self.output = vec![PairOutput::default(); pairs.len()];
         // Counting sort of pair ends by particle slot, in pair order.
         let mut counts = vec![0u32; n + 1];
@@ -199,7 +198,7 @@ impl WallContacts {
                 });
             }
         }
-        saved.sort_unstable_by_key(|s| (s.particle, s.wall, s.feature));
+        saved.par_sort_unstable_by_key(|s| (s.particle, s.wall, s.feature));
         saved
     }
 
@@ -209,7 +208,8 @@ impl WallContacts {
         self.particle = entries.iter().map(|e| e.0).collect();
         self.wall = entries.iter().map(|e| e.1).collect();
         self.slots = entries
-            .iter()
+            .par_iter()
+            .with_min_len(1024)
             .map(|&(s, w)| {
                 let id = ids[s as usize];
                 let first = saved.partition_point(|c| (c.particle, c.wall) < (id, w));
