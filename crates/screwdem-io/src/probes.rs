@@ -53,8 +53,8 @@ pub struct Tracer {
     pub tag: u32,
     /// z when tagged (m).
     pub start_z: f64,
-    /// First crossing time of each RTD plane (s); NaN until crossed.
-    pub crossed: Vec<f64>,
+    /// First crossing time of each RTD plane (s), once crossed.
+    pub crossed: Vec<Option<f64>>,
 }
 
 /// The probes' accumulators (saved state).
@@ -281,12 +281,7 @@ impl<'a> ProbeGeometry<'a> {
             });
             if let Some(inj) = injection {
                 p.tracer[k] = inj.tag();
-                state.tracers.push(Tracer {
-                    id: p.id[k],
-                    tag: inj.tag(),
-                    start_z: x.z,
-                    crossed: vec![f64::NAN; planes],
-                });
+                state.tracers.push(Tracer { id: p.id[k], tag: inj.tag(), start_z: x.z, crossed: vec![None; planes] });
             }
         }
         state.tracers.sort_by_key(|t| t.id);
@@ -300,29 +295,26 @@ impl<'a> ProbeGeometry<'a> {
             return;
         }
         let planes: Vec<f64> = rtd.planes_s_d.iter().map(|&s| self.z_of(s)).collect();
-        let p = &sim.particles;
-        for k in 0..p.len() {
-            if p.tracer[k] == 0 {
-                continue;
-            }
-            let Ok(i) = state.tracers.binary_search_by_key(&p.id[k], |t| t.id) else { continue };
-            let tracer = &mut state.tracers[i];
+        // First crossing: the plane lies beyond where the tracer was tagged and it is past it now.
+        let mark = |tracer: &mut Tracer, z_now: f64| {
             for (crossed, &z) in tracer.crossed.iter_mut().zip(&planes) {
-                if crossed.is_nan() && tracer.start_z < z && p.position[k].z >= z {
-                    *crossed = sim.time;
+                if crossed.is_none() && tracer.start_z < z && z_now >= z {
+                    *crossed = Some(sim.time);
                 }
+            }
+        };
+        let p = &sim.particles;
+        let mut present = vec![false; state.tracers.len()];
+        for k in (0..p.len()).filter(|&k| p.tracer[k] != 0) {
+            if let Ok(i) = state.tracers.binary_search_by_key(&p.id[k], |t| t.id) {
+                present[i] = true;
+                mark(&mut state.tracers[i], p.position[k].z);
             }
         }
-        // A tracer that left through the exit crossed every plane it had not yet been seen at.
-        // Pellets are removed only at the exit, so mark those no longer present.
-        let present: std::collections::HashSet<u64> =
-            p.id.iter().zip(&p.tracer).filter(|(_, t)| **t != 0).map(|(id, _)| *id).collect();
-        for tracer in state.tracers.iter_mut().filter(|t| !present.contains(&t.id)) {
-            for (crossed, &z) in tracer.crossed.iter_mut().zip(&planes) {
-                if crossed.is_nan() && tracer.start_z < z {
-                    *crossed = sim.time;
-                }
-            }
+        // Pellets are removed only at the exit: a tracer no longer present has crossed every
+        // plane it had not yet been seen past.
+        for (tracer, _) in state.tracers.iter_mut().zip(&present).filter(|(_, here)| !**here) {
+            mark(tracer, f64::INFINITY);
         }
     }
 
@@ -613,8 +605,7 @@ impl ProbeGeometry<'_> {
                 let z = self.z_of(s);
                 let candidates: Vec<&Tracer> =
                     state.tracers.iter().filter(|t| t.tag == inj.tag() && t.start_z < z).collect();
-                let times: Vec<f64> =
-                    candidates.iter().map(|t| t.crossed[k]).filter(|c| !c.is_nan()).map(|c| c - t0).collect();
+                let times: Vec<f64> = candidates.iter().filter_map(|t| t.crossed[k]).map(|c| c - t0).collect();
                 let dist = cumulative_rtd(&times);
                 if candidates.is_empty() {
                     continue;

@@ -29,15 +29,7 @@ const CHARTS: [(&str, &str, &str, &str, bool); 4] = [
 
 fn read_stats(dir: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), ReportError> {
     let path = dir.join("stats.csv");
-    let err = |why: String| ReportError::Read { path: path.display().to_string(), why };
-    let mut r = csv::Reader::from_path(&path).map_err(|e| err(e.to_string()))?;
-    let header: Vec<String> = r.headers().map_err(|e| err(e.to_string()))?.iter().map(str::to_string).collect();
-    let mut rows = Vec::new();
-    for rec in r.records() {
-        let rec = rec.map_err(|e| err(e.to_string()))?;
-        rows.push(rec.iter().map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect());
-    }
-    Ok((header, rows))
+    crate::output::read_numbers(&path).map_err(|why| ReportError::Read { path: path.display().to_string(), why })
 }
 
 /// Standard base64 (RFC 4648) of `bytes`.

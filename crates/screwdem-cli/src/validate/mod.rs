@@ -10,6 +10,7 @@
 use screwdem::measure::plug_flow::{PlugFlowInput, darnell_mol};
 use screwdem::measure::rtd::{Rtd, distance_to, perfect_mixing};
 use screwdem_io::chart::{BarChart, BarGroup, Curve, LinePlot, SeriesLabelPosition, Style, write_png_svg};
+use screwdem_io::output::read_numbers;
 use screwdem_io::run::{Progress, RunError, RunOptions, run};
 use screwdem_io::scenario::{Scenario, apply_overrides};
 use serde_json::Value;
@@ -515,19 +516,6 @@ fn num(v: &Value, path: &str) -> Option<f64> {
 /// A list of optional numbers (`null` → None).
 fn nums(v: &Value, path: &str) -> Vec<Option<f64>> {
     at(v, path).and_then(Value::as_array).map(|a| a.iter().map(Value::as_f64).collect()).unwrap_or_default()
-}
-
-/// Reads a CSV file with a header into (header, rows of numbers).
-fn read_csv(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
-    let mut reader = csv::Reader::from_path(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let header: Vec<String> =
-        reader.headers().map_err(|e| format!("{}: {e}", path.display()))?.iter().map(str::to_string).collect();
-    let mut rows = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| format!("{}: {e}", path.display()))?;
-        rows.push(record.iter().map(|s| s.trim().parse::<f64>().unwrap_or(f64::NAN)).collect());
-    }
-    Ok((header, rows))
 }
 
 fn column(header: &[String], name: &str) -> Result<usize, String> {

@@ -552,7 +552,7 @@ pub(super) const BARREL_RADIUS: f64 = 0.0254;
 /// behind (z < 0) and ahead of (z > 0) the opening's centre, with the fraction of upward bins
 /// in each half, from `profiles/throat_velocity.csv`.
 pub(super) fn throat_halves(dir: &Path) -> Result<[(f64, f64); 2], String> {
-    let (header, rows) = read_csv(&dir.join("profiles/throat_velocity.csv"))?;
+    let (header, rows) = read_numbers(&dir.join("profiles/throat_velocity.csv"))?;
     let (z, y, vy) = (column(&header, "z_m")?, column(&header, "y_m")?, column(&header, "vy_m_s")?);
     let half = |front: bool| -> Result<(f64, f64), String> {
         let v: Vec<f64> =

@@ -123,7 +123,7 @@ pub(super) fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
     ctx.case(name, BEVERLOO, &overrides)?;
     let dir = ctx.run_dir(name);
     // Bulk density from the last trajectory row before the gate opens.
-    let (h, rows) = read_csv(&dir.join("trajectory.csv"))?;
+    let (h, rows) = read_numbers(&dir.join("trajectory.csv"))?;
     let (ct, cx, cy, cz) = (column(&h, "t")?, column(&h, "x")?, column(&h, "y")?, column(&h, "z")?);
     let t_before = rows.iter().map(|r| r[ct]).filter(|t| *t < GATE_OPENS - 1e-9).fold(f64::NAN, f64::max);
     let bed: Vec<&Vec<f64>> = rows.iter().filter(|r| (r[ct] - t_before).abs() < 1e-9).collect();
@@ -136,7 +136,7 @@ pub(super) fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
         bed.iter().filter(|r| r[cy] >= y_lo && r[cy] < y_hi && (r[cx] * r[cx] + r[cz] * r[cz]).sqrt() < r_core).count();
     let rho_b = core as f64 * pellet_mass() / (std::f64::consts::PI * r_core * r_core * (y_hi - y_lo));
     // Discharge rate: slope of the discharged mass while the bin empties.
-    let (h, stats) = read_csv(&dir.join("stats.csv"))?;
+    let (h, stats) = read_numbers(&dir.join("stats.csv"))?;
     let (ts, ms) = (column(&h, "time_s")?, column(&h, "discharged_kg")?);
     let total = bed.len() as f64 * pellet_mass();
     let window: Vec<(f64, f64)> = stats
@@ -244,7 +244,7 @@ pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
     let name = "repose";
     s.runs.push(name.into());
     let summary = ctx.case(name, REPOSE, &[])?;
-    let (h, rows) = read_csv(&ctx.run_dir(name).join("trajectory.csv"))?;
+    let (h, rows) = read_numbers(&ctx.run_dir(name).join("trajectory.csv"))?;
     let (ct, cx, cy, cz) = (column(&h, "t")?, column(&h, "x")?, column(&h, "y")?, column(&h, "z")?);
     let t_end = rows.iter().map(|r| r[ct]).fold(f64::NAN, f64::max);
     let heap: Vec<(f64, f64, f64)> =

@@ -22,14 +22,8 @@ impl Table {
         if !path.is_file() {
             return Err(Fail::Skip(format!("{name} not found")));
         }
-        let bad = |why: String| Fail::Skip(format!("{name} cannot be read: {why}"));
-        let mut r = csv::ReaderBuilder::new().trim(csv::Trim::All).from_path(&path).map_err(|e| bad(e.to_string()))?;
-        let header: Vec<String> = r.headers().map_err(|e| bad(e.to_string()))?.iter().map(str::to_string).collect();
-        let mut rows = Vec::new();
-        for rec in r.records() {
-            let rec = rec.map_err(|e| bad(e.to_string()))?;
-            rows.push(rec.iter().map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect());
-        }
+        let (header, rows) =
+            crate::output::read_numbers(&path).map_err(|why| Fail::Skip(format!("{name} cannot be read: {why}")))?;
         if rows.is_empty() {
             return Err(Fail::Skip(format!("{name} has no rows")));
         }

@@ -73,6 +73,19 @@ impl CsvTable {
     }
 }
 
+/// Reads a CSV file of numbers written by [`CsvTable::write`] (or by hand): the header and the
+/// rows, cells trimmed; an empty or non-numeric cell reads as NaN. The error names the file.
+pub fn read_numbers(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
+    let err = |e: csv::Error| format!("{}: {e}", path.display());
+    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).from_path(path).map_err(err)?;
+    let header: Vec<String> = reader.headers().map_err(err)?.iter().map(str::to_string).collect();
+    let mut rows = Vec::new();
+    for record in reader.records() {
+        rows.push(record.map_err(err)?.iter().map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect());
+    }
+    Ok((header, rows))
+}
+
 /// Shortest exact text of `v`; whole numbers below 2⁵³ without a fraction.
 pub fn format_number(v: f64) -> String {
     if v.fract() == 0.0 && v.abs() < 9.007_199_254_740_992e15 { format!("{}", v as i64) } else { format!("{v:?}") }
