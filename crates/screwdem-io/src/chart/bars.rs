@@ -1,7 +1,6 @@
 //! Grouped bar charts over whole-number categories (e.g. a histogram of contacts per pellet).
 
-use super::{Area, Draw, PALETTE, draw_err, padded_range, title_font};
-use crate::render::FONT_FAMILY;
+use super::{AXIS_FONT, Area, Draw, PALETTE, TICK_FONT, draw_err, draw_legend, padded_range, title_font};
 use plotters::prelude::*;
 
 /// One named set of bars, a value per category.
@@ -39,8 +38,8 @@ impl Draw for BarChart {
             .x_label_formatter(&|x| if (x - x.round()).abs() < 1e-6 { format!("{}", x.round()) } else { String::new() })
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
-            .label_style((FONT_FAMILY, 16))
-            .axis_desc_style((FONT_FAMILY, 18))
+            .label_style(TICK_FONT)
+            .axis_desc_style(AXIS_FONT)
             .draw()
             .map_err(draw_err)?;
         let groups = self.groups.len().max(1) as f64;
@@ -58,13 +57,7 @@ impl Draw for BarChart {
                 .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], colour.filled()));
         }
         if self.groups.len() > 1 {
-            c.configure_series_labels()
-                .position(plotters::chart::SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT_FAMILY, 16))
-                .draw()
-                .map_err(draw_err)?;
+            draw_legend(&mut c, SeriesLabelPosition::UpperRight)?;
         }
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! Heat maps: a filled grid of cells coloured by value, with a colour bar.
 
-use super::{Area, Draw, draw_err, title_font};
+use super::{AXIS_FONT, Area, Draw, TICK_FONT, draw_err, title_font};
 use crate::render::FONT_FAMILY;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -105,8 +105,8 @@ impl Draw for HeatMap {
             .disable_mesh()
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
-            .label_style((FONT_FAMILY, 16))
-            .axis_desc_style((FONT_FAMILY, 18))
+            .label_style(TICK_FONT)
+            .axis_desc_style(AXIS_FONT)
             .draw()
             .map_err(draw_err)?;
         let mut cells = Vec::new();

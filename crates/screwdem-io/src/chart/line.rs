@@ -1,8 +1,9 @@
 //! Line charts: curves of (x, y) points with optional error bars, dashed reference lines and
 //! vertical markers.
 
-use super::{Area, Draw, PALETTE, Series, draw_err, padded_range, title_font, write_png_svg};
-use crate::render::FONT_FAMILY;
+use super::{
+    AXIS_FONT, Area, Draw, PALETTE, Series, TICK_FONT, draw_err, draw_legend, padded_range, title_font, write_png_svg,
+};
 use plotters::chart::SeriesLabelPosition;
 use plotters::prelude::*;
 use std::ops::Range;
@@ -130,8 +131,8 @@ impl Draw for LinePlot {
         c.configure_mesh()
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
-            .label_style((FONT_FAMILY, 16))
-            .axis_desc_style((FONT_FAMILY, 18))
+            .label_style(TICK_FONT)
+            .axis_desc_style(AXIS_FONT)
             .draw()
             .map_err(draw_err)?;
         let mut palette = PALETTE.iter().cycle();
@@ -165,17 +166,11 @@ impl Draw for LinePlot {
             c.draw_series(DashedLineSeries::new(vec![(*x, y_lo), (*x, y_hi)], 6, 4, grey.stroke_width(2)))
                 .map_err(draw_err)?;
             let at = c.backend_coord(&(*x, y_hi));
-            root.draw(&Text::new(text.clone(), (at.0 + 6, at.1 + 6), (FONT_FAMILY, 16).into_font().color(&grey)))
+            root.draw(&Text::new(text.clone(), (at.0 + 6, at.1 + 6), TICK_FONT.into_font().color(&grey)))
                 .map_err(draw_err)?;
         }
         if self.curves.len() > 1 {
-            c.configure_series_labels()
-                .position(self.legend.clone())
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT_FAMILY, 16))
-                .draw()
-                .map_err(draw_err)?;
+            draw_legend(&mut c, self.legend.clone())?;
         }
         Ok(())
     }

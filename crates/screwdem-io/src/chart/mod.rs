@@ -64,6 +64,27 @@ pub(crate) fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKi
     e.to_string()
 }
 
+/// Tick-label font of every chart.
+pub(crate) const TICK_FONT: (&str, u32) = (FONT_FAMILY, 16);
+
+/// Axis-title font of every chart.
+pub(crate) const AXIS_FONT: (&str, u32) = (FONT_FAMILY, 18);
+
+/// Draws the legend of the chart's labelled series at `position`: a white box with a black
+/// border, in the tick-label font.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    c: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
+    c.configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(TICK_FONT)
+        .draw()
+        .map_err(draw_err)
+}
+
 /// Caption font of every chart.
 pub(crate) fn title_font() -> (&'static str, u32) {
     (FONT_FAMILY, 24)

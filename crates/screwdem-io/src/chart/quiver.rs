@@ -1,8 +1,7 @@
 //! Arrow (quiver) maps of a planar velocity field, with equal scales on both axes so that the
 //! arrows point the way the pellets move.
 
-use super::{Area, Draw, draw_err, padded_range, title_font};
-use crate::render::FONT_FAMILY;
+use super::{AXIS_FONT, Area, Draw, TICK_FONT, draw_err, padded_range, title_font};
 use plotters::coord::ReverseCoordTranslate;
 use plotters::prelude::*;
 
@@ -77,8 +76,8 @@ impl Draw for Quiver {
         c.configure_mesh()
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
-            .label_style((FONT_FAMILY, 16))
-            .axis_desc_style((FONT_FAMILY, 18))
+            .label_style(TICK_FONT)
+            .axis_desc_style(AXIS_FONT)
             .draw()
             .map_err(draw_err)?;
         let speed = |a: &Arrow| a.v.0.hypot(a.v.1);
@@ -114,7 +113,7 @@ impl Draw for Quiver {
         let reference = nice_below(v_max);
         let (x_lo, y_hi) = (c.x_range().start, c.y_range().end);
         let origin = c.backend_coord(&(x_lo, y_hi));
-        let font = (FONT_FAMILY, 16).into_font();
+        let font = TICK_FONT.into_font();
         let tail = c.as_coord_spec().reverse_translate((origin.0 + 12, origin.1 + 22)).unwrap_or((x_lo, y_hi));
         for part in arrow(tail, (reference, 0.0), BLACK) {
             root.draw(&part).map_err(draw_err)?;
