@@ -5,9 +5,10 @@
 use crate::contact::heat::HeatModel;
 use crate::contact::{ContactHistory, ContactPoint, LawTable};
 use crate::domain::Domain;
-use crate::interactions::{FeatureSlot, NO_FEATURE, PairContacts, PairOutput, WallContacts, WallOutput};
+use crate::interactions::{FeatureSlot, NO_FEATURE, PairContacts, PairOutput, PairSum, WallContacts, WallOutput};
 use crate::particles::Particles;
 use crate::walls::{Wall, WallPose};
+use glam::DVec3;
 use rayon::prelude::*;
 
 /// Reduced mass m* = m_i·m_j/(m_i + m_j); a frozen partner counts as infinitely heavy.
@@ -21,8 +22,13 @@ fn reduced_mass(p: &Particles, i: usize, j: usize) -> f64 {
     }
 }
 
-/// Evaluates all candidate pairs into `pairs.output`, updating histories. Only the slots of
-/// touching pairs (`pairs.touching`) are written; the others keep stale values.
+/// Particles per block of the pair evaluation: a fixed size, so the blocks (and with them every
+/// sum) are the same whatever the thread count.
+const PAIR_BLOCK: usize = 256;
+
+/// Evaluates all candidate pairs, updating histories: body i's share is summed per particle
+/// in pair order into `pairs.i_sums`, body j's share goes to `pairs.output` for its gather.
+/// Only the output slots of touching pairs (`pairs.touching`) are written.
 ///
 /// Overlap α = R_i + R_j − |d|, normal n = d/|d| with d the minimum-image x_i − x_j. The contact
 /// point lies at mid-overlap, at lever arms l_i = R_i − α/2 and l_j = R_j − α/2 (l_i + l_j = |d|,
@@ -38,56 +44,92 @@ pub fn pair_forces(
     dt: f64,
     heat: Option<&HeatModel>,
 ) {
-    let PairContacts { i, j, history, touching, output, .. } = pairs;
-    i.par_iter()
-        .zip(j.par_iter())
-        .zip(history.par_iter_mut())
-        .zip(touching.par_iter_mut())
-        .zip(output.par_iter_mut())
-        .with_min_len(256)
-        .for_each(|((((&a, &b), hist), touch), out)| {
-            let (a, b) = (a as usize, b as usize);
-            let d = domain.minimum_image(p.position[a] - p.position[b]);
-            let radius_sum = p.radius[a] + p.radius[b];
-            let dist_sq = d.length_squared();
-            if dist_sq >= radius_sum * radius_sum {
-                // Not touching: the output slot is left as it is and skipped by the gather.
-                if *touch {
-                    *hist = ContactHistory::default();
-                    *touch = false;
+    let PairContacts { j, first, history, touching, output, i_sums, .. } = pairs;
+    let n = i_sums.len();
+    // Blocks of particles with the contiguous ranges of their pairs.
+    let mut blocks = Vec::with_capacity(n.div_ceil(PAIR_BLOCK));
+    let (mut hist, mut touch, mut out, mut sums) =
+        (&mut history[..], &mut touching[..], &mut output[..], &mut i_sums[..]);
+    for start in (0..n).step_by(PAIR_BLOCK) {
+        let end = (start + PAIR_BLOCK).min(n);
+        let len = (first[end] - first[start]) as usize;
+        let (h, h_rest) = std::mem::take(&mut hist).split_at_mut(len);
+        let (t, t_rest) = std::mem::take(&mut touch).split_at_mut(len);
+        let (o, o_rest) = std::mem::take(&mut out).split_at_mut(len);
+        let (s, s_rest) = std::mem::take(&mut sums).split_at_mut(end - start);
+        (hist, touch, out, sums) = (h_rest, t_rest, o_rest, s_rest);
+        blocks.push((start, h, t, o, s));
+    }
+    let (j, first) = (&j[..], &first[..]);
+    blocks.into_par_iter().for_each(|(start, hist, touch, out, sums)| {
+        let k0 = first[start] as usize;
+        for (a, sum) in (start..).zip(sums.iter_mut()) {
+            let mut own = PairSum::default();
+            for k in first[a] as usize..first[a + 1] as usize {
+                let local = k - k0;
+                let b = j[k] as usize;
+                if let Some((o, torque_i)) =
+                    evaluate_pair(p, a, b, laws, domain, dt, heat, &mut hist[local], &mut touch[local])
+                {
+                    own.force += o.force;
+                    own.torque += torque_i;
+                    own.heat += o.heat;
+                    out[local] = o;
                 }
-                return;
             }
-            *touch = true;
-            let dist = dist_sq.sqrt();
-            let n = d / dist;
-            let overlap = radius_sum - dist;
-            let lever_a = p.radius[a] - 0.5 * overlap;
-            let lever_b = p.radius[b] - 0.5 * overlap;
-            let relative_velocity = p.velocity[a]
-                - p.velocity[b]
-                - (lever_a * p.angular_velocity[a] + lever_b * p.angular_velocity[b]).cross(n);
-            let contact = ContactPoint {
-                normal: n,
-                overlap,
-                relative_velocity,
-                m_eff: reduced_mass(p, a, b),
-                r_eff: p.radius[a] * p.radius[b] / radius_sum,
-            };
-            let law = laws.law(p.material[a], p.material[b]);
-            let f = law.evaluate(&contact, hist, dt);
-            let n_cross_ft = n.cross(f.tangential);
-            let heat = heat.map_or(0.0, |h| {
-                let radius = h.pair_radius(p.radius[a], p.radius[b], dist);
-                h.pair_conductance(p.material[a], p.material[b], radius) * (p.temperature[b] - p.temperature[a])
-            });
-            *out = PairOutput {
-                force: f.total(n),
-                torque_i: -lever_a * n_cross_ft,
-                torque_j: -lever_b * n_cross_ft,
-                heat,
-            };
-        });
+            *sum = own;
+        }
+    });
+}
+
+/// One candidate pair (slots `a` = i, `b` = j): `None` when it does not touch (its history is
+/// then cleared), else body j's output and the torque on i.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_pair(
+    p: &Particles,
+    a: usize,
+    b: usize,
+    laws: &LawTable,
+    domain: &Domain,
+    dt: f64,
+    heat: Option<&HeatModel>,
+    hist: &mut ContactHistory,
+    touch: &mut bool,
+) -> Option<(PairOutput, DVec3)> {
+    let d = domain.minimum_image(p.position[a] - p.position[b]);
+    let radius_sum = p.radius[a] + p.radius[b];
+    let dist_sq = d.length_squared();
+    if dist_sq >= radius_sum * radius_sum {
+        if *touch {
+            *hist = ContactHistory::default();
+            *touch = false;
+        }
+        return None;
+    }
+    *touch = true;
+    let dist = dist_sq.sqrt();
+    let n = d * (1.0 / dist);
+    let overlap = radius_sum - dist;
+    let lever_a = p.radius[a] - 0.5 * overlap;
+    let lever_b = p.radius[b] - 0.5 * overlap;
+    let relative_velocity =
+        p.velocity[a] - p.velocity[b] - (lever_a * p.angular_velocity[a] + lever_b * p.angular_velocity[b]).cross(n);
+    let contact = ContactPoint {
+        normal: n,
+        overlap,
+        relative_velocity,
+        m_eff: reduced_mass(p, a, b),
+        r_eff: p.radius[a] * p.radius[b] / radius_sum,
+    };
+    let law = laws.law(p.material[a], p.material[b]);
+    let f = law.evaluate(&contact, hist, dt);
+    let n_cross_ft = n.cross(f.tangential);
+    let heat = heat.map_or(0.0, |h| {
+        let radius = h.pair_radius(p.radius[a], p.radius[b], dist);
+        h.pair_conductance(p.material[a], p.material[b], radius) * (p.temperature[b] - p.temperature[a])
+    });
+    Some((PairOutput { force: f.total(n), torque_j: -lever_b * n_cross_ft, heat }, -lever_a * n_cross_ft))
 }
 
 /// Evaluates all particle–wall entries into `contacts.output`, updating feature histories.

@@ -29,38 +29,77 @@ pub struct SavedWallContact {
     pub history: ContactHistory,
 }
 
-/// Per-step output of one pair: force on i (on j it is the opposite) and both torques.
+/// Per-step output of one pair, kept for body j's gather: the force on i (on j it is the
+/// opposite), the torque on j, and the heat flow into i (j receives the opposite). Body i's
+/// share is summed while the pairs are evaluated ([`PairContacts::i_sums`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PairOutput {
+    /// Force on i (N).
     pub force: DVec3,
-    pub torque_i: DVec3,
+    /// Torque on j about its centre (N·m).
     pub torque_j: DVec3,
-    /// Heat flow into i (W); j receives the opposite.
+    /// Heat flow into i (W).
     pub heat: f64,
 }
 
-/// Candidate pairs of the neighbour list with their histories.
+/// What one particle receives from the pairs in which it is body i, summed in pair order.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairSum {
+    /// Force (N).
+    pub force: DVec3,
+    /// Torque about the centre (N·m).
+    pub torque: DVec3,
+    /// Heat flow in (W).
+    pub heat: f64,
+}
+
+/// Candidate pairs of the neighbour list with their histories, sorted by body i (a half
+/// list: i < j by slot), so the pairs of slot s as body i are the contiguous range
+/// `first[s]..first[s + 1]`.
 #[derive(Clone, Debug, Default)]
 pub struct PairContacts {
-    pub i: Vec<u32>,
     pub j: Vec<u32>,
+    pub first: Vec<u32>,
     pub history: Vec<ContactHistory>,
     /// Whether the pair touched at the last evaluation (its history is live).
     pub touching: Vec<bool>,
+    /// Per pair, body j's share of the last evaluation (slots of pairs that do not touch hold
+    /// stale values and are never read).
     pub output: Vec<PairOutput>,
-    /// Gather table: the pairs of particle slot s are `refs[offsets[s]..offsets[s + 1]]`,
-    /// each `2·pair + side` with side 0 when s is the pair's i, 1 when it is j.
-    pub offsets: Vec<u32>,
-    pub refs: Vec<u32>,
+    /// Per particle slot, its share as body i of the last evaluation.
+    pub i_sums: Vec<PairSum>,
+    /// Gather table of body j: the pairs in which slot s is body j are
+    /// `j_refs[j_offsets[s]..j_offsets[s + 1]]`, in pair order.
+    pub j_offsets: Vec<u32>,
+    pub j_refs: Vec<u32>,
 }
 
 impl PairContacts {
+    /// Number of candidate pairs.
+    pub fn len(&self) -> usize {
+        self.j.len()
+    }
+
+    /// True when there are no candidate pairs.
+    pub fn is_empty(&self) -> bool {
+        self.j.is_empty()
+    }
+
+    /// The candidate pairs as (pair index, slot i, slot j), in pair order.
+    pub fn ends(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        self.first
+            .windows(2)
+            .enumerate()
+            .flat_map(move |(i, w)| (w[0] as usize..w[1] as usize).map(move |k| (k, i, self.j[k] as usize)))
+    }
+
     /// Histories of the touching pairs, keyed by ids and sorted by key.
     pub fn saved(&self, ids: &[ParticleId]) -> Vec<SavedPair> {
-        let mut saved: Vec<SavedPair> = (0..self.i.len())
-            .filter(|&k| self.touching[k])
-            .map(|k| {
-                let (x, y) = (ids[self.i[k] as usize], ids[self.j[k] as usize]);
+        let mut saved: Vec<SavedPair> = self
+            .ends()
+            .filter(|&(k, _, _)| self.touching[k])
+            .map(|(k, i, j)| {
+                let (x, y) = (ids[i], ids[j]);
                 SavedPair { a: x.min(y), b: x.max(y), history: self.history[k] }
             })
             .collect();
@@ -70,43 +109,63 @@ impl PairContacts {
     }
 
     /// Replaces the candidate list, carrying over the histories in `saved` (sorted by key).
+    /// `pairs` are (slot i, slot j) with i < j; they are put in order of i if they are not.
+    ///
+    /// Each candidate finds its history among the saved entries of its lower id: the slots are
+    /// sorted by id once and walked alongside `saved`, giving each slot the range of entries
+    /// whose lower id is its own (a few entries, scanned for the other id), instead of a binary
+    /// search over all entries per candidate. Buffers are reused from the previous list.
     pub fn rebuild(&mut self, pairs: &[(u32, u32)], ids: &[ParticleId], saved: &[SavedPair]) {
+        if !pairs.is_sorted_by_key(|p| p.0) {
+            let mut sorted = pairs.to_vec();
+            sorted.sort_by_key(|p| p.0);
+            return self.rebuild(&sorted, ids, saved);
+        }
         let n = ids.len();
-        self.i = pairs.iter().map(|p| p.0).collect();
-        self.j = pairs.iter().map(|p| p.1).collect();
+        let ranges = saved_ranges(ids, saved, |s| s.a);
+        self.j.clear();
+        self.j.extend(pairs.iter().map(|p| p.1));
+        self.first.clear();
+        self.first.resize(n + 1, 0);
+        for &(i, _) in pairs {
+            self.first[i as usize + 1] += 1;
+        }
+        for s in 0..n {
+            self.first[s + 1] += self.first[s];
+        }
         // Each candidate looks up its history independently; collecting in pair order keeps the
         // result the same for any thread count.
-        (self.history, self.touching) = pairs
+        pairs
             .par_iter()
             .with_min_len(1024)
             .map(|&(i, j)| {
                 let (x, y) = (ids[i as usize], ids[j as usize]);
-                match saved.binary_search_by_key(&(x.min(y), x.max(y)), |s| (s.a, s.b)) {
-                    Ok(k) => (saved[k].history, true),
-                    Err(_) => (ContactHistory::default(), false),
+                let (low, high) = if x < y { (i, y) } else { (j, x) };
+                let (start, end) = ranges[low as usize];
+                match saved[start as usize..end as usize].iter().find(|s| s.b == high) {
+                    Some(s) => (s.history, true),
+                    None => (ContactHistory::default(), false),
                 }
             })
-            .unzip();
-        self.output = vec![PairOutput::default(); pairs.len()];
-        // Counting sort of pair ends by particle slot, in pair order.
-        let mut counts = vec![0u32; n + 1];
-        for &(i, j) in pairs {
-            counts[i as usize + 1] += 1;
-            counts[j as usize + 1] += 1;
+            .unzip_into_vecs(&mut self.history, &mut self.touching);
+        self.output.resize(pairs.len(), PairOutput::default());
+        self.i_sums.clear();
+        self.i_sums.resize(n, PairSum::default());
+        // Counting sort of the pairs by body j, in pair order.
+        self.j_offsets.clear();
+        self.j_offsets.resize(n + 1, 0);
+        for &(_, j) in pairs {
+            self.j_offsets[j as usize + 1] += 1;
         }
         for s in 0..n {
-            counts[s + 1] += counts[s];
+            self.j_offsets[s + 1] += self.j_offsets[s];
         }
-        let mut fill = counts.clone();
-        let mut refs = vec![0u32; 2 * pairs.len()];
-        for (k, &(i, j)) in pairs.iter().enumerate() {
-            refs[fill[i as usize] as usize] = 2 * k as u32;
-            fill[i as usize] += 1;
-            refs[fill[j as usize] as usize] = 2 * k as u32 + 1;
+        let mut fill = self.j_offsets[..n].to_vec();
+        self.j_refs.resize(pairs.len(), 0);
+        for (k, &(_, j)) in pairs.iter().enumerate() {
+            self.j_refs[fill[j as usize] as usize] = k as u32;
             fill[j as usize] += 1;
         }
-        self.offsets = counts;
-        self.refs = refs;
     }
 
     /// Number of pairs touching now.
@@ -115,30 +174,47 @@ impl PairContacts {
     }
 
     /// Sum of the pair forces, torques and heat flows acting on particle slot `s`, in a fixed
-    /// order (touching pairs only).
+    /// order: its pairs as body j in pair order (touching pairs only), then its sum as body i.
     #[inline]
     pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
         let mut f = DVec3::ZERO;
         let mut t = DVec3::ZERO;
         let mut q = 0.0;
-        for &r in &self.refs[self.offsets[s] as usize..self.offsets[s + 1] as usize] {
-            let k = (r >> 1) as usize;
+        for &k in &self.j_refs[self.j_offsets[s] as usize..self.j_offsets[s + 1] as usize] {
+            let k = k as usize;
             if !self.touching[k] {
                 continue;
             }
             let out = &self.output[k];
-            if r & 1 == 0 {
-                f += out.force;
-                t += out.torque_i;
-                q += out.heat;
-            } else {
-                f -= out.force;
-                t += out.torque_j;
-                q -= out.heat;
-            }
+            f -= out.force;
+            t += out.torque_j;
+            q -= out.heat;
         }
-        (f, t, q)
+        let own = &self.i_sums[s];
+        (f + own.force, t + own.torque, q + own.heat)
     }
+}
+
+/// For each particle slot, the range `start..end` of the entries of `saved` (sorted by `key`)
+/// whose key is the slot's id: the slots sorted by id, walked alongside `saved`.
+fn saved_ranges<T: Sync>(ids: &[ParticleId], saved: &[T], key: impl Fn(&T) -> ParticleId + Sync) -> Vec<(u32, u32)> {
+    let mut by_id: Vec<u32> = (0..ids.len() as u32).collect();
+    // Ids are unique, so the parallel sort gives the one order whatever the thread count.
+    by_id.par_sort_unstable_by_key(|&s| ids[s as usize]);
+    let mut ranges = vec![(0u32, 0u32); ids.len()];
+    let mut k = 0;
+    for &s in &by_id {
+        let id = ids[s as usize];
+        while k < saved.len() && key(&saved[k]) < id {
+            k += 1;
+        }
+        let start = k;
+        while k < saved.len() && key(&saved[k]) == id {
+            k += 1;
+        }
+        ranges[s as usize] = (start as u32, k as u32);
+    }
+    ranges
 }
 
 /// Marks an empty feature slot.
@@ -205,17 +281,17 @@ impl WallContacts {
     /// Replaces the entries (grouped by particle slot), carrying over `saved` histories.
     pub fn rebuild(&mut self, entries: &[(u32, u16)], ids: &[ParticleId], saved: &[SavedWallContact]) {
         let n = ids.len();
+        let ranges = saved_ranges(ids, saved, |c| c.particle);
         self.particle = entries.iter().map(|e| e.0).collect();
         self.wall = entries.iter().map(|e| e.1).collect();
         self.slots = entries
             .par_iter()
             .with_min_len(1024)
             .map(|&(s, w)| {
-                let id = ids[s as usize];
-                let first = saved.partition_point(|c| (c.particle, c.wall) < (id, w));
+                let (start, end) = ranges[s as usize];
                 let mut slots = [FeatureSlot::default(); MAX_FEATURES];
                 for (slot, c) in
-                    slots.iter_mut().zip(saved[first..].iter().take_while(|c| c.particle == id && c.wall == w))
+                    slots.iter_mut().zip(saved[start as usize..end as usize].iter().filter(|c| c.wall == w))
                 {
                     *slot = FeatureSlot { feature: c.feature, history: c.history };
                 }

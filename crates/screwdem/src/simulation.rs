@@ -297,10 +297,10 @@ impl Simulation {
     pub fn coordination(&self) -> (Vec<u32>, Vec<u32>) {
         let n = self.particles.len();
         let mut with_particles = vec![0u32; n];
-        for k in 0..self.pairs.i.len() {
+        for (k, i, j) in self.pairs.ends() {
             if self.pairs.touching[k] {
-                with_particles[self.pairs.i[k] as usize] += 1;
-                with_particles[self.pairs.j[k] as usize] += 1;
+                with_particles[i] += 1;
+                with_particles[j] += 1;
             }
         }
         let mut with_walls = vec![0u32; n];

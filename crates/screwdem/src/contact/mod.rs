@@ -75,8 +75,10 @@ impl ContactLaw {
             return ContactForce { normal, tangential: DVec3::ZERO };
         }
         let v_t = c.relative_velocity + approach_speed * n;
-        rotate_into_plane(&mut history.tangential.vector, n);
+        let (spring_length, spring_direction) = rotate_into_plane(&mut history.tangential.vector, n);
         let input = TangentialInput {
+            spring_length,
+            spring_direction,
             slip: v_t * dt,
             velocity: v_t,
             normal_force: normal,
@@ -134,16 +136,29 @@ pub fn hertz_max_overlap(effective_modulus: f64, m_eff: f64, r_eff: f64, speed: 
     (15.0 * m_eff * speed * speed / (16.0 * effective_modulus * r_eff.sqrt())).powf(0.4)
 }
 
-/// Rotates `v` into the plane normal to the unit vector `n`, keeping its length.
+/// Rotates `v` into the plane normal to the unit vector `n`, keeping its length; returns that
+/// length and the new unit direction of `v` (both zero, and `v` set to zero, when `v` is zero or
+/// parallel to `n`).
+///
+/// v ← |v|·p/|p| with p = v − (v·n)n; the two square roots are independent of each other, so
+/// they overlap in the pipeline, and one division serves all three components.
 #[inline]
-pub fn rotate_into_plane(v: &mut DVec3, n: DVec3) {
+pub fn rotate_into_plane(v: &mut DVec3, n: DVec3) -> (f64, DVec3) {
     let length_sq = v.length_squared();
     if length_sq == 0.0 {
-        return;
+        return (0.0, DVec3::ZERO);
     }
     let projected = *v - v.dot(n) * n;
     let projected_sq = projected.length_squared();
-    *v = if projected_sq > 0.0 { projected * (length_sq / projected_sq).sqrt() } else { DVec3::ZERO };
+    if projected_sq > 0.0 {
+        let length = length_sq.sqrt();
+        let direction = projected * (1.0 / projected_sq.sqrt());
+        *v = direction * length;
+        (length, direction)
+    } else {
+        *v = DVec3::ZERO;
+        (0.0, DVec3::ZERO)
+    }
 }
 
 /// The contact laws of every material pair, symmetric in the pair.

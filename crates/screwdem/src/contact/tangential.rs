@@ -60,6 +60,10 @@ pub enum TangentialModel {
 /// Inputs of a tangential evaluation beyond the history.
 #[derive(Clone, Copy, Debug)]
 pub struct TangentialInput {
+    /// |h.vector| after its rotation into the tangent plane.
+    pub spring_length: f64,
+    /// Unit direction of h.vector (zero when h.vector is zero).
+    pub spring_direction: DVec3,
     /// Slip increment Δs = v_t·Δt in the tangent plane (m).
     pub slip: DVec3,
     /// Tangential relative velocity v_t (m/s).
@@ -92,14 +96,13 @@ impl TangentialModel {
         }
     }
 
-    /// Tangential force on body i (N). `h.vector` must already lie in the tangent plane.
+    /// Tangential force on body i (N). `h.vector` must already lie in the tangent plane, with
+    /// its length and direction in `input` ([`crate::contact::rotate_into_plane`] returns them).
     #[inline]
     pub fn force(&self, h: &mut TangentialHistory, input: &TangentialInput) -> DVec3 {
         match *self {
             TangentialModel::None => DVec3::ZERO,
-            TangentialModel::Walton { kt0, friction } => {
-                -walton_spring(kt0, friction, input.normal_force, input.slip, h)
-            }
+            TangentialModel::Walton { kt0, friction } => -walton_spring(kt0, friction, input, h),
             TangentialModel::History { stiffness, damping, friction } => {
                 let kt = stiffness.at(input.overlap, input.r_eff);
                 h.vector += input.slip;
@@ -141,7 +144,8 @@ impl SpringStiffness {
 /// (T* ← |S|); choose k_t on the loading or unloading branch; S += k_t·Δs_∥ + k_t0·Δs_⊥;
 /// if S passed through zero its direction flips (T* negated, now loading); cap |S| ≤ μN.
 #[inline]
-fn walton_spring(kt0: f64, friction: f64, normal_force: f64, slip: DVec3, h: &mut TangentialHistory) -> DVec3 {
+fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut TangentialHistory) -> DVec3 {
+    let (normal_force, slip, magnitude) = (input.normal_force, input.slip, input.spring_length);
     let cap = friction * normal_force;
     if cap <= 0.0 {
         *h = TangentialHistory { normal_force_old: normal_force.max(0.0), ..Default::default() };
@@ -152,9 +156,8 @@ fn walton_spring(kt0: f64, friction: f64, normal_force: f64, slip: DVec3, h: &mu
     }
     h.normal_force_old = normal_force;
 
-    let magnitude = h.vector.length();
     let direction = if magnitude > 0.0 {
-        h.vector / magnitude
+        input.spring_direction
     } else {
         let slip_length = slip.length();
         if slip_length == 0.0 {
@@ -162,7 +165,7 @@ fn walton_spring(kt0: f64, friction: f64, normal_force: f64, slip: DVec3, h: &mu
         }
         h.turning_point = 0.0;
         h.loading = true;
-        slip / slip_length
+        slip * (1.0 / slip_length)
     };
     let slip_along = slip.dot(direction);
     let slip_across = slip - slip_along * direction;
@@ -180,7 +183,8 @@ fn walton_spring(kt0: f64, friction: f64, normal_force: f64, slip: DVec3, h: &mu
         let span = cap + t_star;
         if span > 0.0 { 1.0 - (t_star - magnitude) / span } else { 0.0 }
     };
-    let kt = kt0 * cube_root_unit(base.clamp(0.0, 1.0));
+    // At a reversal (|S| = T*) and from rest the branch starts at full stiffness: no root.
+    let kt = if base >= 1.0 { kt0 } else { kt0 * cube_root_unit(base.max(0.0)) };
 
     let along = magnitude + kt * slip_along;
     if along < 0.0 {

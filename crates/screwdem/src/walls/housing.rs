@@ -128,10 +128,15 @@ impl Piece {
         Self { origin, normal, u, v, vertices, corners: corners.to_vec(), rules }
     }
 
-    /// (signed distance, normal, edge rule if on the boundary).
-    fn closest(&self, p: DVec3) -> (f64, DVec3, Option<EdgeRule>) {
+    /// (signed distance, normal, edge rule if on the boundary); a centre at `reach` or more
+    /// from the piece's plane is at least that far from the piece, and reports nothing (an
+    /// infinite distance, dropped).
+    fn closest(&self, p: DVec3, reach: f64) -> (f64, DVec3, Option<EdgeRule>) {
         let rel = p - self.origin;
         let height = rel.dot(self.normal);
+        if height.abs() >= reach {
+            return (f64::INFINITY, self.normal, Some(EdgeRule::Drop));
+        }
         let q = DVec2::new(rel.dot(self.u), rel.dot(self.v));
         let n = self.vertices.len();
         let orientation = {
@@ -351,12 +356,16 @@ impl Housing {
     }
 
     /// The downstream end wall of the throat: plane z = L/2 above the barrel, |x| ≤ w, y ≤ y_t.
-    fn end_wall(&self, p: DVec3) -> (f64, DVec3, Option<EdgeRule>) {
+    fn end_wall(&self, p: DVec3, reach: f64) -> (f64, DVec3, Option<EdgeRule>) {
         let d = &self.dims;
         let half_l = 0.5 * d.opening_length;
         let (x, y) = (p.x, p.y);
         let r = d.barrel_radius;
         let height = half_l - p.z;
+        // Every point of the wall lies in the plane z = L/2.
+        if height.abs() >= reach {
+            return (f64::INFINITY, -DVec3::Z, Some(EdgeRule::Drop));
+        }
         let inside =
             x >= -self.half_width && x <= self.plus_x_wall(y) && y <= d.throat_top && y > 0.0 && x * x + y * y >= r * r;
         if inside {
@@ -391,9 +400,9 @@ impl WallGeometry for Housing {
         let near_opening = p.y > self.rim_height - reach
             && p.z < 0.5 * d.opening_length + reach + (p.y - d.throat_top).max(0.0) * d.hopper_angle.tan();
         if near_opening {
-            add(END_WALL, self.end_wall(p));
+            add(END_WALL, self.end_wall(p, reach));
             for (feature, piece) in &self.pieces {
-                add(*feature, piece.closest(p));
+                add(*feature, piece.closest(p, reach));
             }
         }
         let found = &found[..n];
