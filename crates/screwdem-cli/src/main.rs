@@ -181,6 +181,10 @@ enum Command {
         /// and overrides (to run the long suite in pieces, or to redo the report).
         #[arg(long)]
         reuse: bool,
+        /// Run nothing: write the report from the cases already finished in --out (implies
+        /// --reuse); checks whose cases have not run are reported as not measured.
+        #[arg(long)]
+        report_only: bool,
     },
     /// List the built-in presets.
     Presets,
@@ -262,8 +266,8 @@ fn main() -> ExitCode {
                 })
             }
         },
-        Command::Validate { quick, out, threads, only, sets, reuse } => {
-            validate_command(quick, out, threads, only, sets, reuse)
+        Command::Validate { quick, out, threads, only, sets, reuse, report_only } => {
+            validate_command(quick, out, threads, only, sets, reuse, report_only)
         }
         Command::Presets => {
             for p in presets::PRESETS {
@@ -593,6 +597,7 @@ fn validate_command(
     only: Vec<String>,
     sets: Vec<String>,
     reuse: bool,
+    report_only: bool,
 ) -> ExitCode {
     let unknown: Vec<&String> = only.iter().filter(|n| !validate::check_names().contains(&n.as_str())).collect();
     if !unknown.is_empty() {
@@ -611,8 +616,16 @@ fn validate_command(
         eprintln!("error: --set `{bad}`: expected KEY=VALUE");
         return ExitCode::from(EXIT_BAD_INPUT);
     }
-    let opts =
-        validate::Options { quick, out: out.clone(), threads, only, sets, reuse, interrupt: Some(interrupt_flag()) };
+    let opts = validate::Options {
+        quick,
+        out: out.clone(),
+        threads,
+        only,
+        sets,
+        reuse,
+        report_only,
+        interrupt: Some(interrupt_flag()),
+    };
     let report = out.join("validation.md");
     match validate::validate(&opts) {
         Ok(validate::Outcome::Completed { failed, not_measured, total }) => {

@@ -10,6 +10,7 @@ pub mod checkpoint;
 pub mod figures;
 pub mod geometry;
 pub mod manifest;
+pub mod memory;
 pub mod output;
 pub mod probes;
 pub mod render;

@@ -118,6 +118,8 @@ pub struct Summary {
     pub rtd: Option<Vec<crate::probes::RtdFigure>>,
     /// Channel fill degree along the screw.
     pub fill_degree: Option<crate::probes::FillDegree>,
+    /// Resident memory of the process (bytes; `null` where the system does not report it).
+    pub memory: crate::memory::Memory,
 }
 
 /// Mean and standard deviation over the steady window; `null` when not measurable.
@@ -703,6 +705,7 @@ fn drive(
         }
     }
     let wall_time = started.elapsed().as_secs_f64();
+    let resident_after_loop = crate::memory::status_bytes("VmRSS");
     write_tables(&driver)?;
     driver.particle_steps += particle_steps;
     save(&sim, &driver, wall_time)?;
@@ -769,6 +772,13 @@ fn drive(
         temperature_c: probe_figures.temperature_c,
         rtd: probe_figures.rtd,
         fill_degree: probe_figures.fill_degree,
+        memory: crate::memory::Memory {
+            resident_bytes_after_loop: resident_after_loop,
+            peak_resident_bytes: crate::memory::status_bytes("VmHWM"),
+            bytes_per_particle_after_loop: resident_after_loop
+                .filter(|_| !sim.particles.is_empty())
+                .map(|b| b as f64 / sim.particles.len() as f64),
+        },
     };
     let summary_path = out.join("summary.json");
     let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");

@@ -11,7 +11,7 @@ use screwdem::measure::plug_flow::{PlugFlowInput, darnell_mol};
 use screwdem::measure::rtd::{Rtd, distance_to, perfect_mixing};
 use screwdem_io::chart::{BarChart, BarGroup, Curve, LinePlot, SeriesLabelPosition, Style, write_png_svg};
 use screwdem_io::output::read_numbers;
-use screwdem_io::run::{Progress, RunError, RunOptions, run};
+use screwdem_io::run::{Progress, RunError, RunOptions, resume, run};
 use screwdem_io::scenario::{Scenario, apply_overrides};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -53,8 +53,12 @@ pub struct Options {
     /// verdicts of shortened runs mean little).
     pub sets: Vec<String>,
     /// Reuse the cases already finished in `out/runs/` by an earlier invocation with the same
-    /// version and overrides (a long suite run in pieces).
+    /// version and overrides (a long suite run in pieces), and resume the ones it left unfinished
+    /// from their last checkpoint.
     pub reuse: bool,
+    /// Simulate nothing: report from the cases finished earlier (implies `reuse`); checks whose
+    /// cases have not run are reported as not measured.
+    pub report_only: bool,
     pub interrupt: Option<Arc<AtomicBool>>,
 }
 
@@ -307,8 +311,10 @@ struct Ctx {
     interrupt: Option<Arc<AtomicBool>>,
     /// Overrides applied to every case after its own.
     sets: Vec<String>,
-    /// Reuse finished cases of an earlier invocation with the same overrides.
+    /// Reuse finished cases of an earlier invocation with the same overrides, resume unfinished ones.
     reuse: bool,
+    /// Use finished cases only; run nothing.
+    report_only: bool,
     cases: Vec<CaseRecord>,
     interrupted: bool,
 }
@@ -339,6 +345,9 @@ impl Ctx {
             });
             return Ok(v);
         }
+        if self.report_only {
+            return Err(format!("case `{name}` has not been run (--report-only uses finished cases only)"));
+        }
         let started = Instant::now();
         eprintln!("validate: case `{name}` {}", sets.join(" "));
         let result = (|| -> Result<Value, String> {
@@ -350,7 +359,21 @@ impl Ctx {
                 threads: self.threads,
                 interrupt: self.interrupt.clone(),
             };
-            let summary = match run(&scenario, &opts, progress_lines(name)) {
+            // An unfinished case of an earlier invocation (the same scenario text, checkpoints
+            // written) continues bit for bit from its last checkpoint.
+            let unfinished = self.reuse
+                && std::fs::read_to_string(dir.join("scenario.toml")).is_ok_and(|t| t == text)
+                && dir.join("checkpoints").is_dir();
+            let outcome = if unfinished {
+                eprintln!("validate: case `{name}` resumed from its last checkpoint in {}", dir.display());
+                let mut notes = Vec::new();
+                let r = resume(&dir, Some(scenario.duration), &opts, &mut notes, progress_lines(name));
+                notes.iter().for_each(|n| eprintln!("validate:   {name}: {n}"));
+                r
+            } else {
+                run(&scenario, &opts, progress_lines(name))
+            };
+            let summary = match outcome {
                 Ok(s) => s,
                 Err(e @ RunError::Interrupted { .. }) => {
                     self.interrupted = true;
@@ -440,7 +463,8 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
         threads: opts.threads,
         interrupt: opts.interrupt.clone(),
         sets: opts.sets.clone(),
-        reuse: opts.reuse,
+        reuse: opts.reuse || opts.report_only,
+        report_only: opts.report_only,
         cases: Vec::new(),
         interrupted: false,
     };

@@ -144,7 +144,7 @@ fn summary_is_reproducible() {
         assert!(o.status.success(), "{}", stderr(&o));
         let mut s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-        for timing in ["wall_time_s", "particle_steps_per_second", "stages_s"] {
+        for timing in ["wall_time_s", "particle_steps_per_second", "stages_s", "memory"] {
             s.as_object_mut().unwrap().remove(timing);
         }
         summaries.push(s);

@@ -77,6 +77,42 @@ fn shortened_screw_section_runs_and_reports() {
             .count(),
         rows
     );
+    let summary = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("runs").join(name).join("summary.json")).unwrap())
+            .unwrap()
+    };
+    let finished = summary("screw-section");
+
+    // --report-only with other overrides runs nothing: the case is reported as not run.
+    let o = screwdem(&[
+        "validate",
+        "--quick",
+        "--only",
+        "screw-section",
+        "--out",
+        out.to_str().unwrap(),
+        "--report-only",
+        "--set",
+        "time.duration=0.05",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    assert!(md.contains("has not been run (--report-only"), "{md}");
+    assert!(!md.contains("**pass**"), "nothing measured: {md}");
+    assert_eq!(summary("screw-section")["kinetic_energy_j"], finished["kinetic_energy_j"], "the case was not rerun");
+
+    // An unfinished case (its checkpoints kept, no completion stamp) is resumed by --reuse,
+    // bit for bit: from the final checkpoint there is nothing left to run.
+    std::fs::remove_file(out.join("runs/screw-section/validate-case.json")).unwrap();
+    let again = screwdem(&args);
+    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("case `screw-section` resumed from its last checkpoint"));
+    let resumed = summary("screw-section");
+    assert_eq!(resumed["resumed"], 1);
+    for key in ["kinetic_energy_j", "steps", "particles", "coordination", "velocity"] {
+        assert_eq!(resumed[key], finished[key], "`{key}` after resuming");
+    }
+    assert!(out.join("runs/screw-section/validate-case.json").is_file());
 }
 
 /// An unknown check and a missing --out are usage errors (exit 2).
