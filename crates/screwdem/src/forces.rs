@@ -65,9 +65,9 @@ pub fn pair_forces(
         let k0 = first[start] as usize;
         for (a, sum) in (start..).zip(sums.iter_mut()) {
             let mut own = PairSum::default();
-            for k in first[a] as usize..first[a + 1] as usize {
-                let local = k - k0;
-                let b = j[k] as usize;
+            let pairs = first[a] as usize..first[a + 1] as usize;
+            for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
+                let b = b as usize;
                 if let Some((o, torque_i)) =
                     evaluate_pair(p, a, b, laws, domain, dt, heat, &mut hist[local], &mut touch[local])
                 {
