@@ -44,6 +44,25 @@ pub(super) fn paper_case(
     Ok((name, v))
 }
 
+/// [`paper_case`] for a check that reports what it can: the case's summary (its name added to the
+/// section's runs), or, when it could not be had (not run under `--report-only`, or its run
+/// failed), a note in the section and `None`, so the rows that need it read not measured
+/// instead of the whole check failing.
+pub(super) fn paper_case_or_note(ctx: &mut Ctx, s: &mut Section, exit: &str, rpm: f64) -> Option<(String, Value)> {
+    match paper_case(ctx, exit, rpm, "", &[]) {
+        Ok((name, v)) => {
+            if !s.runs.contains(&name) {
+                s.runs.push(name.clone());
+            }
+            Some((name, v))
+        }
+        Err(e) => {
+            s.notes.push(format!("{exit} {rpm} rpm: {e}"));
+            None
+        }
+    }
+}
+
 pub(super) const PAPER_SPEEDS: [f64; 4] = [50.0, 75.0, 100.0, 125.0];
 
 pub(super) fn histogram_curve(v: &Value, name: &str) -> Curve {
@@ -62,9 +81,8 @@ pub(super) fn check_coordination(ctx: &mut Ctx) -> Result<Section, String> {
         "Simultaneous contacts per pellet (pellets and walls together, the paper's \"total number of simultaneous \
          contacts\") over s = 2–4 D of the whole machine, averaged over the steady window.",
     );
-    let (open_name, open) = paper_case(ctx, "open", 100.0, "", &[])?;
-    let (res_name, res) = paper_case(ctx, "restricted", 100.0, "", &[])?;
-    s.runs = vec![open_name, res_name];
+    let open = paper_case_or_note(ctx, &mut s, "open", 100.0).map_or(Value::Null, |c| c.1);
+    let res = paper_case_or_note(ctx, &mut s, "restricted", 100.0).map_or(Value::Null, |c| c.1);
     let (fo, fr) = (figures(&open), figures(&res));
     let source = "Moysey & Thompson 2005, §3.2, Fig. 6";
     for (label, f, target) in [("open", &fo, 4.0), ("restricted", &fr, 5.0)] {
@@ -100,7 +118,11 @@ pub(super) fn check_coordination(ctx: &mut Ctx) -> Result<Section, String> {
     });
     let mut plot =
         LinePlot::new("Coordination number, 100 rpm", "contacts per pellet (pellets and walls)", "fraction of pellets");
-    plot.curves = vec![histogram_curve(&open, "open"), histogram_curve(&res, "restricted")];
+    plot.curves = [(&open, "open"), (&res, "restricted")]
+        .into_iter()
+        .filter(|(v, _)| !v.is_null())
+        .map(|(v, name)| histogram_curve(v, name))
+        .collect();
     if let Some(f) = ctx.figure("coordination_100rpm", &plot) {
         s.figures
             .push((f, "Distribution of contacts per pellet at 100 rpm, open and restricted (paper Fig. 6).".into()));
@@ -169,19 +191,17 @@ pub(super) fn check_velocity(ctx: &mut Ctx) -> Result<Section, String> {
          cross-channel ratio across 50–125 rpm (open). Frames as in the `screw-section` check (the paper's is the lab frame).",
     );
     for exit in ["open", "restricted"] {
-        let (name, v) = paper_case(ctx, exit, 100.0, "", &[])?;
-        s.runs.push(name);
+        let v = paper_case_or_note(ctx, &mut s, exit, 100.0).map_or(Value::Null, |c| c.1);
         let f = figures(&v);
         profile_rows(&mut s, &f, &format!("{exit} 100 rpm"), exit == "restricted");
         s.rows.retain(|r| !r.quantity.contains("coordination") && !r.quantity.contains("contacts"));
-        profile_figures(ctx, &mut s, &v, &format!("velocity_{exit}"), &format!("{exit}, 100 rpm, 2.5 D"));
+        if !v.is_null() {
+            profile_figures(ctx, &mut s, &v, &format!("velocity_{exit}"), &format!("{exit}, 100 rpm, 2.5 D"));
+        }
     }
     let mut ratios = Vec::new();
     for rpm in PAPER_SPEEDS {
-        if let Ok((name, v)) = paper_case(ctx, "open", rpm, "", &[]) {
-            if !s.runs.contains(&name) {
-                s.runs.push(name);
-            }
+        if let Some((_, v)) = paper_case_or_note(ctx, &mut s, "open", rpm) {
             if let Some(c) = figures(&v).cross_lab {
                 ratios.push((rpm, c));
             }
@@ -220,8 +240,7 @@ pub(super) fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
         let mut errors = Vec::new();
         let mut dm = Vec::new();
         for rpm in PAPER_SPEEDS {
-            let Ok((name, v)) = paper_case(ctx, exit, rpm, "", &[]) else { continue };
-            s.runs.push(name);
+            let Some((_, v)) = paper_case_or_note(ctx, &mut s, exit, rpm) else { continue };
             let (g, sd, plug) = (
                 num(&v, "throughput.kg_per_h.mean"),
                 num(&v, "throughput.kg_per_h.std"),
@@ -305,9 +324,8 @@ pub(super) fn check_pressure(ctx: &mut Ctx) -> Result<Section, String> {
          by the cross-channel position of the channel under it, 100 rpm. The torpedo gap (4.5 mm) is our choice: the \
          paper sized it for about 15 kPa without giving it (see the `sensitivity` check).",
     );
-    let (rn, res) = paper_case(ctx, "restricted", 100.0, "", &[])?;
-    let (on, open) = paper_case(ctx, "open", 100.0, "", &[])?;
-    s.runs = vec![rn, on];
+    let res = paper_case_or_note(ctx, &mut s, "restricted", 100.0).map_or(Value::Null, |c| c.1);
+    let open = paper_case_or_note(ctx, &mut s, "open", 100.0).map_or(Value::Null, |c| c.1);
     let source = "Moysey & Thompson 2005, §3.1, Fig. 5";
     let peak = |pts: &[(f64, f64)]| pts.iter().map(|p| p.1).fold(f64::NAN, f64::max);
     let rp = pressure_profiles(&res);
@@ -413,8 +431,7 @@ pub(super) fn check_rtd(ctx: &mut Ctx) -> Result<Section, String> {
     );
     let source9 = "Moysey & Thompson 2005, §3.4, Fig. 9";
     let source10 = "Moysey & Thompson 2005, §3.4, Fig. 10";
-    let (rn, res) = paper_case(ctx, "restricted", 100.0, "", &[])?;
-    s.runs.push(rn);
+    let res = paper_case_or_note(ctx, &mut s, "restricted", 100.0).map_or(Value::Null, |c| c.1);
     let ks: Vec<(f64, f64)> = (0..=4)
         .filter_map(|p| rtd_of(&res, "feed_throat", p as f64).map(|r| (p as f64, distance_to(&r, perfect_mixing))))
         .collect();
@@ -453,10 +470,7 @@ pub(super) fn check_rtd(ctx: &mut Ctx) -> Result<Section, String> {
     }
     for exit in ["open", "restricted"] {
         for rpm in [50.0, 100.0] {
-            let Ok((name, v)) = paper_case(ctx, exit, rpm, "", &[]) else { continue };
-            if !s.runs.contains(&name) {
-                s.runs.push(name);
-            }
+            let Some((_, v)) = paper_case_or_note(ctx, &mut s, exit, rpm) else { continue };
             let ft = rtd_of(&v, "feed_throat", 4.0).map(|r| distance_to(&r, perfect_mixing));
             let sc = rtd_of(&v, "screw_channel", 4.0).map(|r| distance_to(&r, perfect_mixing));
             let row = Row::new(
@@ -487,8 +501,7 @@ pub(super) fn check_temperature(ctx: &mut Ctx) -> Result<Section, String> {
     let source = "Moysey & Thompson 2005, §3.5, Figs. 11–12";
     let mut cores = Vec::new();
     for (exit, rpm) in [("open", 100.0), ("restricted", 100.0), ("open", 50.0), ("open", 125.0)] {
-        let Ok((name, v)) = paper_case(ctx, exit, rpm, "", &[]) else { continue };
-        s.runs.push(name);
+        let Some((_, v)) = paper_case_or_note(ctx, &mut s, exit, rpm) else { continue };
         let (core, wall) = (num(&v, "temperature_c.core_mean"), num(&v, "temperature_c.wall_mean"));
         cores.push((exit, rpm, core));
         if rpm == 100.0 {
@@ -525,8 +538,7 @@ pub(super) fn check_pulsing(ctx: &mut Ctx) -> Result<Section, String> {
     );
     for exit in ["open", "restricted"] {
         for rpm in PAPER_SPEEDS {
-            let Ok((name, v)) = paper_case(ctx, exit, rpm, "", &[]) else { continue };
-            s.runs.push(name);
+            let Some((_, v)) = paper_case_or_note(ctx, &mut s, exit, rpm) else { continue };
             let f = rpm / 60.0;
             let row = Row::new(
                 format!("{exit} {rpm} rpm: spectrum peak"),
@@ -570,8 +582,7 @@ pub(super) fn check_feed(ctx: &mut Ctx) -> Result<Section, String> {
         "Fill degree of the channel beyond the opening (s = 0–4 D) over the averaging window, and the mean vertical velocity of the feed throat's mid-plane bins (profiles/throat_velocity.csv) behind and ahead of the opening's centre.",
     );
     for rpm in [75.0, 100.0] {
-        let Ok((name, v)) = paper_case(ctx, "open", rpm, "", &[]) else { continue };
-        s.runs.push(name.clone());
+        let Some((name, v)) = paper_case_or_note(ctx, &mut s, "open", rpm) else { continue };
         let (s_d, fraction) = (nums(&v, "fill_degree.s_d"), nums(&v, "fill_degree.fraction"));
         let conveying: Vec<f64> = s_d
             .iter()
