@@ -11,14 +11,43 @@ use crate::walls::{Wall, WallPose};
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// What the pair kernel reads of one particle: loaded once for body i of a run of pairs, and for
+/// body j only once the pair is found touching.
+#[derive(Clone, Copy)]
+struct Body {
+    position: DVec3,
+    velocity: DVec3,
+    angular_velocity: DVec3,
+    radius: f64,
+    mass: f64,
+    temperature: f64,
+    material: u16,
+    frozen: bool,
+}
+
+impl Body {
+    #[inline]
+    fn of(p: &Particles, s: usize) -> Self {
+        Self {
+            position: p.position[s],
+            velocity: p.velocity[s],
+            angular_velocity: p.angular_velocity[s],
+            radius: p.radius[s],
+            mass: p.mass[s],
+            temperature: p.temperature[s],
+            material: p.material[s],
+            frozen: p.frozen[s],
+        }
+    }
+}
+
 /// Reduced mass m* = m_i·m_j/(m_i + m_j); a frozen partner counts as infinitely heavy.
 #[inline]
-fn reduced_mass(p: &Particles, i: usize, j: usize) -> f64 {
-    match (p.frozen[i], p.frozen[j]) {
-        (false, false) => p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-        (true, false) => p.mass[j],
-        (false, true) => p.mass[i],
-        (true, true) => p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+fn reduced_mass(i: &Body, j: &Body) -> f64 {
+    match (i.frozen, j.frozen) {
+        (false, true) => i.mass,
+        (true, false) => j.mass,
+        _ => i.mass * j.mass / (i.mass + j.mass),
     }
 }
 
@@ -64,12 +93,13 @@ pub fn pair_forces(
     blocks.into_par_iter().for_each(|(start, hist, touch, out, sums)| {
         let k0 = first[start] as usize;
         for (a, sum) in (start..).zip(sums.iter_mut()) {
+            let body_i = Body::of(p, a);
             let mut own = PairSum::default();
             let pairs = first[a] as usize..first[a + 1] as usize;
             for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
                 let b = b as usize;
                 if let Some((o, torque_i)) =
-                    evaluate_pair(p, a, b, laws, domain, dt, heat, &mut hist[local], &mut touch[local])
+                    evaluate_pair(&body_i, p, b, laws, domain, dt, heat, &mut hist[local], &mut touch[local])
                 {
                     own.force += o.force;
                     own.torque += torque_i;
@@ -82,13 +112,13 @@ pub fn pair_forces(
     });
 }
 
-/// One candidate pair (slots `a` = i, `b` = j): `None` when it does not touch (its history is
+/// One candidate pair (body i, and slot `b` = j): `None` when it does not touch (its history is
 /// then cleared), else body j's output and the torque on i.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_pair(
+    i: &Body,
     p: &Particles,
-    a: usize,
     b: usize,
     laws: &LawTable,
     domain: &Domain,
@@ -97,8 +127,8 @@ fn evaluate_pair(
     hist: &mut ContactHistory,
     touch: &mut bool,
 ) -> Option<(PairOutput, DVec3)> {
-    let d = domain.minimum_image(p.position[a] - p.position[b]);
-    let radius_sum = p.radius[a] + p.radius[b];
+    let d = domain.minimum_image(i.position - p.position[b]);
+    let radius_sum = i.radius + p.radius[b];
     let dist_sq = d.length_squared();
     if dist_sq >= radius_sum * radius_sum {
         if *touch {
@@ -108,28 +138,29 @@ fn evaluate_pair(
         return None;
     }
     *touch = true;
+    let j = Body::of(p, b);
     let dist = dist_sq.sqrt();
     let n = d * (1.0 / dist);
     let overlap = radius_sum - dist;
-    let lever_a = p.radius[a] - 0.5 * overlap;
-    let lever_b = p.radius[b] - 0.5 * overlap;
+    let lever_i = i.radius - 0.5 * overlap;
+    let lever_j = j.radius - 0.5 * overlap;
     let relative_velocity =
-        p.velocity[a] - p.velocity[b] - (lever_a * p.angular_velocity[a] + lever_b * p.angular_velocity[b]).cross(n);
+        i.velocity - j.velocity - (lever_i * i.angular_velocity + lever_j * j.angular_velocity).cross(n);
     let contact = ContactPoint {
         normal: n,
         overlap,
         relative_velocity,
-        m_eff: reduced_mass(p, a, b),
-        r_eff: p.radius[a] * p.radius[b] / radius_sum,
+        m_eff: reduced_mass(i, &j),
+        r_eff: i.radius * j.radius / radius_sum,
     };
-    let law = laws.law(p.material[a], p.material[b]);
+    let law = laws.law(i.material, j.material);
     let f = law.evaluate(&contact, hist, dt);
     let n_cross_ft = n.cross(f.tangential);
     let heat = heat.map_or(0.0, |h| {
-        let radius = h.pair_radius(p.radius[a], p.radius[b], dist);
-        h.pair_conductance(p.material[a], p.material[b], radius) * (p.temperature[b] - p.temperature[a])
+        let radius = h.pair_radius(i.radius, j.radius, dist);
+        h.pair_conductance(i.material, j.material, radius) * (j.temperature - i.temperature)
     });
-    Some((PairOutput { force: f.total(n), torque_j: -lever_b * n_cross_ft, heat }, -lever_a * n_cross_ft))
+    Some((PairOutput { force: f.total(n), torque_j: -lever_j * n_cross_ft, heat }, -lever_i * n_cross_ft))
 }
 
 /// Evaluates all particle–wall entries into `contacts.output`, updating feature histories.

@@ -360,10 +360,12 @@ impl Ctx {
                 interrupt: self.interrupt.clone(),
             };
             // An unfinished case of an earlier invocation (the same scenario text, checkpoints
-            // written) continues bit for bit from its last checkpoint.
+            // written, no summary yet) continues bit for bit from its last checkpoint; one that
+            // finished and was rejected (lost pellets) runs again.
             let unfinished = self.reuse
                 && std::fs::read_to_string(dir.join("scenario.toml")).is_ok_and(|t| t == text)
-                && dir.join("checkpoints").is_dir();
+                && dir.join("checkpoints").is_dir()
+                && !dir.join("summary.json").exists();
             let outcome = if unfinished {
                 eprintln!("validate: case `{name}` resumed from its last checkpoint in {}", dir.display());
                 let mut notes = Vec::new();

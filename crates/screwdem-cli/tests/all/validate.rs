@@ -101,9 +101,11 @@ fn shortened_screw_section_runs_and_reports() {
     assert!(!md.contains("**pass**"), "nothing measured: {md}");
     assert_eq!(summary("screw-section")["kinetic_energy_j"], finished["kinetic_energy_j"], "the case was not rerun");
 
-    // An unfinished case (its checkpoints kept, no completion stamp) is resumed by --reuse,
-    // bit for bit: from the final checkpoint there is nothing left to run.
+    // An unfinished case (its checkpoints kept, no summary and no completion stamp, as when
+    // the suite is killed) is resumed by --reuse, bit for bit: from the final checkpoint there
+    // is nothing left to run.
     std::fs::remove_file(out.join("runs/screw-section/validate-case.json")).unwrap();
+    std::fs::remove_file(out.join("runs/screw-section/summary.json")).unwrap();
     let again = screwdem(&args);
     assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
     assert!(String::from_utf8_lossy(&again.stderr).contains("case `screw-section` resumed from its last checkpoint"));

@@ -140,15 +140,56 @@ impl WallGeometry for Revolution {
         Some(rate.abs() * reach)
     }
 
+    /// Within the surface's axial span and on the solid side of it. (The span is axial, not the
+    /// slab normal to the meridian: for a nearly flat cone, such as a bin floor around its
+    /// orifice, that slab reaches far behind the surface and would flag pellets falling freely
+    /// below the orifice.)
     fn escaped(&self, p: DVec3) -> bool {
         let rel = p - self.center;
         let t = rel.dot(self.axis);
         let q = DVec2::new(t, (rel - t * self.axis).length());
-        let lambda = (q - self.start).dot(self.along);
-        lambda > 0.0 && lambda < self.length && (q - self.start).dot(self.normal) < 0.0
+        t > self.start.x && t < self.end.x && (q - self.start).dot(self.normal) < 0.0
     }
 
     fn kind(&self) -> &'static str {
         if self.start.y == self.end.y { "cylinder" } else { "cone" }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Beverloo bin's floor: a nearly flat cone around a 10.5 mm orifice, pellets inside.
+    fn floor() -> Revolution {
+        Revolution::frustum(DVec3::ZERO, DVec3::Y, 0.0, 0.0105, 0.0043307, 0.06, Side::Inside).unwrap()
+    }
+
+    #[test]
+    fn a_pellet_falling_below_the_orifice_has_not_escaped() {
+        let f = floor();
+        // Where pellets falling past the orifice's rim were once flagged as lost (the slab
+        // normal to the meridian through the rim leans 5° outward from the axis), and a point
+        // 5 mm below the floor: all outside the floor's axial span.
+        assert!(!f.escaped(DVec3::new(0.012328509266187814, -0.02089762033559111, -0.00033959287472666626)));
+        assert!(!f.escaped(DVec3::new(0.00673600875705689, -0.03872868949155136, -0.012155511737284694)));
+        assert!(!f.escaped(DVec3::new(0.03, -0.005, 0.0)));
+        // Above the floor, on the pellets' side.
+        assert!(!f.escaped(DVec3::new(0.03, 0.004, 0.0)));
+    }
+
+    #[test]
+    fn a_pellet_behind_the_surface_within_its_span_has_escaped() {
+        let f = floor();
+        // At y = 2 mm the floor's radius is 0.0105 + 0.002/0.0043307·0.0495 = 33.4 mm.
+        assert!(f.escaped(DVec3::new(0.0, 0.002, 0.040)));
+        assert!(!f.escaped(DVec3::new(0.0, 0.002, 0.030)));
+        let barrel = Revolution::cylinder(DVec3::ZERO, DVec3::Z, 0.02, 0.0, 0.1, Side::Inside).unwrap();
+        assert!(barrel.escaped(DVec3::new(0.021, 0.0, 0.05)));
+        assert!(!barrel.escaped(DVec3::new(0.019, 0.0, 0.05)));
+        assert!(!barrel.escaped(DVec3::new(0.021, 0.0, 0.11)), "beyond the end");
+        let root = Revolution::cylinder(DVec3::ZERO, DVec3::Z, 0.01, 0.0, 0.1, Side::Outside).unwrap();
+        assert!(root.escaped(DVec3::new(0.009, 0.0, 0.05)));
+        assert!(!root.escaped(DVec3::new(0.011, 0.0, 0.05)));
     }
 }
