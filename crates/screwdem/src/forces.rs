@@ -26,7 +26,7 @@ struct Body {
 }
 
 impl Body {
-    #[inline]
+    #[inline(always)]
     fn of(p: &Particles, s: usize) -> Self {
         Self {
             position: p.position[s],
