@@ -10,7 +10,8 @@
 //!    leapfrog step: v(t+Δt/2) = v(t−Δt/2) + F(t)/m·Δt, x(t+Δt) = x(t) + v(t+Δt/2)·Δt, and the
 //!    same for ω with torque over I;
 //! 5. **bookkeeping**: advance time, flag particles in sinks or outside the domain, check for
-//!    non-finite values.
+//!    non-finite values. Particles in a sink are removed by the next rebuild (forced within
+//!    [`SINK_REMOVAL_EVERY`] steps), escaped ones at once.
 
 use crate::contact::LawTable;
 use crate::contact::heat::HeatModel;
@@ -64,6 +65,9 @@ pub struct Counts {
     /// The first escapes, for diagnosis (at most [`MAX_ESCAPE_RECORDS`]).
     pub escapes: Vec<Escape>,
 }
+
+/// Sink removals wait at most this many steps for a neighbour rebuild (see `bookkeeping`).
+pub const SINK_REMOVAL_EVERY: u64 = 50;
 
 /// How many escapes are recorded in detail.
 pub const MAX_ESCAPE_RECORDS: usize = 100;
@@ -472,8 +476,14 @@ impl Simulation {
         {
             return Err(StepError::NonFinite { id: p.id[s], time: self.time });
         }
-        if !flagged.is_empty() {
-            self.ws.pending_removal = flagged;
+        // Particles in a sink have left the machine: they stay in the simulation until the next
+        // rebuild removes them, at the latest at the next multiple of `SINK_REMOVAL_EVERY`
+        // steps, so that a steady discharge does not force a rebuild every few steps. An escaped
+        // particle forces one at once.
+        let escaped = flagged.iter().any(|(_, why)| *why == Removal::Escaped);
+        let removal_due = !flagged.is_empty() && (escaped || self.steps.is_multiple_of(SINK_REMOVAL_EVERY));
+        self.ws.pending_removal = flagged;
+        if removal_due {
             self.ws.needs_rebuild = true;
             return Ok(());
         }

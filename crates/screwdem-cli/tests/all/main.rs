@@ -18,5 +18,6 @@ mod pour;
 mod probes;
 mod readers;
 mod screw;
+mod sink;
 mod tangential;
 mod validate;
