@@ -201,10 +201,10 @@ pub(super) fn check_velocity(ctx: &mut Ctx) -> Result<Section, String> {
     }
     let mut ratios = Vec::new();
     for rpm in PAPER_SPEEDS {
-        if let Some((_, v)) = paper_case_or_note(ctx, &mut s, "open", rpm) {
-            if let Some(c) = figures(&v).cross_lab {
-                ratios.push((rpm, c));
-            }
+        if let Some((_, v)) = paper_case_or_note(ctx, &mut s, "open", rpm)
+            && let Some(c) = figures(&v).cross_lab
+        {
+            ratios.push((rpm, c));
         }
     }
     let values: Vec<f64> = ratios.iter().map(|r| r.1).collect();
