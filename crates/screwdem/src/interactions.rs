@@ -125,14 +125,7 @@ impl PairContacts {
         let ranges = saved_ranges(ids, saved, |s| s.a);
         self.j.clear();
         self.j.extend(pairs.iter().map(|p| p.1));
-        self.first.clear();
-        self.first.resize(n + 1, 0);
-        for &(i, _) in pairs {
-            self.first[i as usize + 1] += 1;
-        }
-        for s in 0..n {
-            self.first[s + 1] += self.first[s];
-        }
+        counting_offsets(&mut self.first, n, pairs.iter().map(|p| p.0));
         // Each candidate looks up its history independently; collecting in pair order keeps the
         // result the same for any thread count.
         pairs
@@ -152,14 +145,7 @@ impl PairContacts {
         self.i_sums.clear();
         self.i_sums.resize(n, PairSum::default());
         // Counting sort of the pairs by body j, in pair order.
-        self.j_offsets.clear();
-        self.j_offsets.resize(n + 1, 0);
-        for &(_, j) in pairs {
-            self.j_offsets[j as usize + 1] += 1;
-        }
-        for s in 0..n {
-            self.j_offsets[s + 1] += self.j_offsets[s];
-        }
+        counting_offsets(&mut self.j_offsets, n, pairs.iter().map(|p| p.1));
         let mut fill = self.j_offsets[..n].to_vec();
         self.j_refs.resize(pairs.len(), 0);
         for (k, &(_, j)) in pairs.iter().enumerate() {
@@ -192,6 +178,19 @@ impl PairContacts {
         }
         let own = &self.i_sums[s];
         (f + own.force, t + own.torque, q + own.heat)
+    }
+}
+
+/// The offsets of a counting sort of `keys` (each below `n`) into `offsets`: key s's items are
+/// `offsets[s]..offsets[s + 1]`.
+fn counting_offsets(offsets: &mut Vec<u32>, n: usize, keys: impl Iterator<Item = u32>) {
+    offsets.clear();
+    offsets.resize(n + 1, 0);
+    for k in keys {
+        offsets[k as usize + 1] += 1;
+    }
+    for s in 0..n {
+        offsets[s + 1] += offsets[s];
     }
 }
 
@@ -299,14 +298,7 @@ impl WallContacts {
             })
             .collect();
         self.output = vec![WallOutput::default(); entries.len()];
-        let mut offsets = vec![0u32; n + 1];
-        for &(s, _) in entries {
-            offsets[s as usize + 1] += 1;
-        }
-        for s in 0..n {
-            offsets[s + 1] += offsets[s];
-        }
-        self.offsets = offsets;
+        counting_offsets(&mut self.offsets, n, entries.iter().map(|e| e.0));
     }
 
     /// Sum of wall forces, torques and heat flows on particle slot `s`.
