@@ -33,20 +33,15 @@ fn darnell_mol_check_writes_reports() {
 fn shortened_screw_section_runs_and_reports() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("v");
-    let o = screwdem(&[
-        "validate",
-        "--quick",
-        "--only",
-        "screw-section",
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "time.duration=0.04",
-        "--set",
-        "probes.average_from=0.02",
-        "--set",
-        "output.interval=0.005",
-    ]);
+    const SHORT: [&str; 6] =
+        ["--set", "time.duration=0.04", "--set", "probes.average_from=0.02", "--set", "output.interval=0.005"];
+    // `validate --quick --only screw-section --out OUT`, then `extra`.
+    let section = |extra: &[&str]| {
+        let mut args = vec!["validate", "--quick", "--only", "screw-section", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        screwdem(&args)
+    };
+    let o = section(&SHORT);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
     assert!(stdout.contains("validation completed"), "{stdout}");
@@ -64,9 +59,8 @@ fn shortened_screw_section_runs_and_reports() {
     );
     assert!(out.join("figures/section_cross.png").is_file());
     // The same invocation with --reuse takes the finished case instead of running it again.
-    let mut args = vec!["validate", "--quick", "--only", "screw-section", "--out", out.to_str().unwrap(), "--reuse"];
-    args.extend(["--set", "time.duration=0.04", "--set", "probes.average_from=0.02", "--set", "output.interval=0.005"]);
-    let again = screwdem(&args);
+    let reuse = [&["--reuse"][..], &SHORT].concat();
+    let again = section(&reuse);
     assert!(again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("case `screw-section` reused"));
     assert_eq!(
@@ -84,17 +78,7 @@ fn shortened_screw_section_runs_and_reports() {
     let finished = summary("screw-section");
 
     // --report-only with other overrides runs nothing: the case is reported as not run.
-    let o = screwdem(&[
-        "validate",
-        "--quick",
-        "--only",
-        "screw-section",
-        "--out",
-        out.to_str().unwrap(),
-        "--report-only",
-        "--set",
-        "time.duration=0.05",
-    ]);
+    let o = section(&["--report-only", "--set", "time.duration=0.05"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
     assert!(md.contains("has not been run (--report-only"), "{md}");
@@ -106,7 +90,7 @@ fn shortened_screw_section_runs_and_reports() {
     // is nothing left to run.
     std::fs::remove_file(out.join("runs/screw-section/validate-case.json")).unwrap();
     std::fs::remove_file(out.join("runs/screw-section/summary.json")).unwrap();
-    let again = screwdem(&args);
+    let again = section(&reuse);
     assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
     assert!(String::from_utf8_lossy(&again.stderr).contains("case `screw-section` resumed from its last checkpoint"));
     let resumed = summary("screw-section");
