@@ -75,16 +75,6 @@ pub struct PairContacts {
 }
 
 impl PairContacts {
-    /// Number of candidate pairs.
-    pub fn len(&self) -> usize {
-        self.j.len()
-    }
-
-    /// True when there are no candidate pairs.
-    pub fn is_empty(&self) -> bool {
-        self.j.is_empty()
-    }
-
     /// The candidate pairs as (pair index, slot i, slot j), in pair order.
     pub fn ends(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
         self.first
