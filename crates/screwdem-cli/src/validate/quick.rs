@@ -451,24 +451,19 @@ pub(super) fn profile_rows(s: &mut Section, f: &Figures, label: &str, restricted
         ))
     };
     let reference = "positive at the advancing face, negative (smaller) at the retreating face, flat between";
-    let lab = shape(f.down_adv_lab, f.down_mid_lab, f.down_ret_lab);
-    let screw = shape(f.down_adv_screw, f.down_mid_screw, f.down_ret_screw);
-    let row = Row::new(format!("{label}: down-channel V_z/V_b shape, lab frame"), reference, source)
-        .tol("signs and |retreating| < |advancing|");
-    s.rows.push(match &lab {
-        Some((ok, text)) => {
-            row.ours(text.clone()).diff(if *ok { "same shape" } else { "different shape" }).verdict(Verdict::of(*ok))
-        }
-        None => row,
-    });
-    let row = Row::new(format!("{label}: down-channel V_z/V_b shape, screw frame"), reference, source)
-        .tol("signs and |retreating| < |advancing|");
-    s.rows.push(match &screw {
-        Some((ok, text)) => {
-            row.ours(text.clone()).diff(if *ok { "same shape" } else { "different shape" }).verdict(Verdict::of(*ok))
-        }
-        None => row,
-    });
+    for (frame, result) in [
+        ("lab", shape(f.down_adv_lab, f.down_mid_lab, f.down_ret_lab)),
+        ("screw", shape(f.down_adv_screw, f.down_mid_screw, f.down_ret_screw)),
+    ] {
+        let row = Row::new(format!("{label}: down-channel V_z/V_b shape, {frame} frame"), reference, source)
+            .tol("signs and |retreating| < |advancing|");
+        s.rows.push(match result {
+            Some((ok, text)) => {
+                row.ours(text).diff(if ok { "same shape" } else { "different shape" }).verdict(Verdict::of(ok))
+            }
+            None => row,
+        });
+    }
     let row = Row::new(format!("{label}: down-channel flatness between x* = 0.3 and 0.7, lab frame"), "flat", source)
         .tol("max − min ≤ 0.10");
     s.rows.push(match f.down_mid_spread_lab {
