@@ -15,7 +15,7 @@ use rand_pcg::Pcg64;
 use screwdem::contact::{ContactLaw, LawTable, NormalModel, TangentialModel, Unloading};
 use screwdem::domain::Domain;
 use screwdem::forces::pair_forces;
-use screwdem::interactions::PairContacts;
+use screwdem::interactions::{IdOrder, PairContacts};
 use screwdem::neighbor::cell_list_pairs;
 use screwdem::particles::{NewParticle, Particles};
 use std::hint::black_box;
@@ -74,7 +74,7 @@ fn kernels(c: &mut Criterion) {
     let p = &bed.particles;
     let pairs = cell_list_pairs(&p.position, &p.radius, SKIN, &bed.domain);
     let mut contacts = PairContacts::default();
-    contacts.rebuild(&pairs, &p.id, &[]);
+    contacts.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), &[]);
 
     let mut group = c.benchmark_group("kernels");
     group.throughput(Throughput::Elements(p.len() as u64));

@@ -101,18 +101,18 @@ impl PairContacts {
     /// Replaces the candidate list, carrying over the histories in `saved` (sorted by key).
     /// `pairs` are (slot i, slot j) with i < j; they are put in order of i if they are not.
     ///
-    /// Each candidate finds its history among the saved entries of its lower id: the slots are
-    /// sorted by id once and walked alongside `saved`, giving each slot the range of entries
+    /// Each candidate finds its history among the saved entries of its lower id: the slots in id
+    /// order (`order`, [`IdOrder::of`]`(ids)`) are walked alongside `saved`, giving each slot the range of entries
     /// whose lower id is its own (a few entries, scanned for the other id), instead of a binary
     /// search over all entries per candidate. Buffers are reused from the previous list.
-    pub fn rebuild(&mut self, pairs: &[(u32, u32)], ids: &[ParticleId], saved: &[SavedPair]) {
+    pub fn rebuild(&mut self, pairs: &[(u32, u32)], ids: &[ParticleId], order: &IdOrder, saved: &[SavedPair]) {
         if !pairs.is_sorted_by_key(|p| p.0) {
             let mut sorted = pairs.to_vec();
             sorted.sort_by_key(|p| p.0);
-            return self.rebuild(&sorted, ids, saved);
+            return self.rebuild(&sorted, ids, order, saved);
         }
         let n = ids.len();
-        let ranges = saved_ranges(ids, saved, |s| s.a);
+        let ranges = saved_ranges(ids, order, saved, |s| s.a);
         self.j.clear();
         self.j.extend(pairs.iter().map(|p| p.1));
         counting_offsets(&mut self.first, n, pairs.iter().map(|p| p.0));
@@ -184,15 +184,31 @@ fn counting_offsets(offsets: &mut Vec<u32>, n: usize, keys: impl Iterator<Item =
     }
 }
 
+/// The particle slots in order of their ids, computed once per neighbour rebuild and shared by
+/// the pair and wall-entry carry-overs.
+pub struct IdOrder(Vec<u32>);
+
+impl IdOrder {
+    /// The slots of `ids` sorted by id.
+    pub fn of(ids: &[ParticleId]) -> Self {
+        let mut by_id: Vec<u32> = (0..ids.len() as u32).collect();
+        // Ids are unique, so the parallel sort gives the one order whatever the thread count.
+        by_id.par_sort_unstable_by_key(|&s| ids[s as usize]);
+        Self(by_id)
+    }
+}
+
 /// For each particle slot, the range `start..end` of the entries of `saved` (sorted by `key`)
-/// whose key is the slot's id: the slots sorted by id, walked alongside `saved`.
-fn saved_ranges<T: Sync>(ids: &[ParticleId], saved: &[T], key: impl Fn(&T) -> ParticleId + Sync) -> Vec<(u32, u32)> {
-    let mut by_id: Vec<u32> = (0..ids.len() as u32).collect();
-    // Ids are unique, so the parallel sort gives the one order whatever the thread count.
-    by_id.par_sort_unstable_by_key(|&s| ids[s as usize]);
+/// whose key is the slot's id: the slots in id order, walked alongside `saved`.
+fn saved_ranges<T>(
+    ids: &[ParticleId],
+    order: &IdOrder,
+    saved: &[T],
+    key: impl Fn(&T) -> ParticleId,
+) -> Vec<(u32, u32)> {
     let mut ranges = vec![(0u32, 0u32); ids.len()];
     let mut k = 0;
-    for &s in &by_id {
+    for &s in &order.0 {
         let id = ids[s as usize];
         while k < saved.len() && key(&saved[k]) < id {
             k += 1;
@@ -268,9 +284,9 @@ impl WallContacts {
     }
 
     /// Replaces the entries (grouped by particle slot), carrying over `saved` histories.
-    pub fn rebuild(&mut self, entries: &[(u32, u16)], ids: &[ParticleId], saved: &[SavedWallContact]) {
+    pub fn rebuild(&mut self, entries: &[(u32, u16)], ids: &[ParticleId], order: &IdOrder, saved: &[SavedWallContact]) {
         let n = ids.len();
-        let ranges = saved_ranges(ids, saved, |c| c.particle);
+        let ranges = saved_ranges(ids, order, saved, |c| c.particle);
         self.particle = entries.iter().map(|e| e.0).collect();
         self.wall = entries.iter().map(|e| e.1).collect();
         self.slots = entries

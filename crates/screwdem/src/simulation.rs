@@ -18,7 +18,7 @@ use crate::contact::heat::HeatModel;
 use crate::domain::Domain;
 use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
-use crate::interactions::{PairContacts, SavedPair, SavedWallContact, WallContacts};
+use crate::interactions::{IdOrder, PairContacts, SavedPair, SavedWallContact, WallContacts};
 use crate::neighbor::{CellGrid, cell_list::pairs_from_grid};
 use crate::particles::{NewParticle, ParticleId, Particles};
 use crate::region::Region;
@@ -589,7 +589,8 @@ impl Simulation {
         let domain = self.settings.domain;
         let p = &self.particles;
         let pairs = pairs_from_grid(grid, positions, &p.radius, skin, &domain);
-        self.pairs.rebuild(&pairs, &p.id, saved_pairs);
+        let order = IdOrder::of(&p.id);
+        self.pairs.rebuild(&pairs, &p.id, &order, saved_pairs);
 
         let poses = &self.ws.poses;
         let walls = &self.walls;
@@ -616,7 +617,7 @@ impl Simulation {
             })
             .collect::<Vec<_>>()
             .concat();
-        self.wall_contacts.rebuild(&entries, &p.id, saved_walls);
+        self.wall_contacts.rebuild(&entries, &p.id, &order, saved_walls);
     }
 
     /// The state that determines the rest of the run (see [`Snapshot`]).

@@ -6,7 +6,7 @@ use screwdem::DVec3;
 use screwdem::contact::{TangentialHistory, TangentialInput, TangentialModel};
 use screwdem::domain::Domain;
 use screwdem::forces::pair_forces;
-use screwdem::interactions::PairContacts;
+use screwdem::interactions::{IdOrder, PairContacts};
 use screwdem::particles::Particles;
 use std::f64::consts::PI;
 
@@ -117,7 +117,7 @@ fn touching_pair(overlap: f64) -> (Particles, PairContacts) {
     p.push(sphere(DVec3::ZERO, DVec3::ZERO, r1));
     p.push(sphere(DVec3::new(r1 + r2 - overlap, 0.0, 0.0), DVec3::ZERO, r2));
     let mut pairs = PairContacts::default();
-    pairs.rebuild(&[(0, 1)], &p.id, &[]);
+    pairs.rebuild(&[(0, 1)], &p.id, &IdOrder::of(&p.id), &[]);
     (p, pairs)
 }
 
