@@ -204,6 +204,7 @@ const EXIT_INTERRUPTED: u8 = 130;
 
 fn main() -> ExitCode {
     restore_default_sigpipe();
+    map_large_blocks();
     let cli = Cli::parse();
     match cli.command {
         Command::Run { source: Source { scenario, preset, sets }, out, threads, quiet, force } => {
@@ -296,6 +297,23 @@ fn restore_default_sigpipe() {
     // done before any other thread exists.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Makes the allocator map every block of 1 MiB or more on its own and unmap it when freed.
+///
+/// glibc otherwise raises its mmap threshold to the size of each large block freed (up to
+/// 32 MiB) and keeps later blocks below it in its heap, where freed memory stays resident: the
+/// temporaries of each neighbour rebuild (the saved contact histories, the new candidate and
+/// wall-entry lists, several hundred bytes per pellet together) would stay held between
+/// rebuilds. The cost is a fresh mapping for each large temporary (about 2 % of the paper case's
+/// loop on 2 threads, all of it in the rebuild); see docs/performance.md.
+fn map_large_blocks() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only changes the allocator's tuning, and is called before any other
+    // thread exists or any large block is allocated.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 20);
     }
 }
 

@@ -142,6 +142,11 @@ impl PairContacts {
             self.j_refs[fill[j as usize] as usize] = k as u32;
             fill[j as usize] += 1;
         }
+        release_spare(&mut self.j);
+        release_spare(&mut self.history);
+        release_spare(&mut self.touching);
+        release_spare(&mut self.output);
+        release_spare(&mut self.j_refs);
     }
 
     /// Number of pairs touching now.
@@ -168,6 +173,14 @@ impl PairContacts {
         }
         let own = &self.i_sums[s];
         (f + own.force, t + own.torque, q + own.heat)
+    }
+}
+
+/// Gives back a reused buffer's spare capacity once it is a third or more unused, so that a
+/// list that was once much longer (a denser start, a fuller machine) does not keep its memory.
+fn release_spare<T>(v: &mut Vec<T>) {
+    if v.capacity() > v.len() + v.len() / 2 {
+        v.shrink_to_fit();
     }
 }
 

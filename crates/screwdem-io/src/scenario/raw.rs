@@ -165,7 +165,7 @@ pub struct RawTime {
 pub struct RawPhysics {
     /// Gravity (m/s²), default [0, −9.81, 0].
     pub gravity: Option<Vec3>,
-    /// Verlet skin (m), default 1.0 × the largest particle radius.
+    /// Verlet skin (m), default 2/3 of the largest particle radius.
     pub skin: Option<f64>,
     /// Impact speed (m/s) used by `check` for contact durations, default 1.
     pub reference_speed: Option<f64>,

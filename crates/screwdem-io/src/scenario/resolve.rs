@@ -525,9 +525,11 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         groups.iter().map(|g| g.sizes.bounds().1).chain(feeders.iter().map(|f| f.sizes.bounds().1)).fold(0.0, f64::max);
     let skin = match raw.physics.skin {
         Some(s) => ctx.positive(&phys.key("skin"), s, "m")?,
-        // One radius: measured on the paper's machine, 0.4·R rebuilt every 8 steps and 1·R every
-        // 19, for 5 % more pair work (0.4 s of moysey2005-open with `--set physics.skin=...`).
-        None if r_max > 0.0 => r_max,
+        // Two thirds of a radius (docs/performance.md, round 4): against one radius, the same
+        // speed on the paper's machine at 20 s, 7 % faster on the periodic screw section, and
+        // 30 % fewer candidate pairs (about 180 bytes per pellet less memory); 0.4·R rebuilds
+        // every 8 steps and costs more than it saves.
+        None if r_max > 0.0 => 2.0 / 3.0 * r_max,
         None => 1e-3,
     };
     let reference_speed = match raw.physics.reference_speed {
