@@ -13,10 +13,11 @@ pub struct TangentialHistory {
     /// Walton: the tangential spring force S (N), the force on body i being −S.
     /// Linear/Mindlin history: the accumulated tangential displacement ξ (m).
     pub vector: DVec3,
-    /// Walton: turning-point force T* (N), signed along the current direction of `vector`.
-    pub turning_point: f64,
-    /// Walton: normal force at the previous step (N).
-    pub normal_force_old: f64,
+    /// Walton: the turning-point force T* (signed along the current direction of `vector`)
+    /// relative to the normal force, τ = T*/N. Storing the ratio makes T* = τ·N follow the
+    /// normal force as it changes, the model's T* ← T*·N/N_old applied at every step, without
+    /// keeping N_old.
+    pub turning_ratio: f64,
     /// Walton: whether |S| was growing at the previous step.
     pub loading: bool,
 }
@@ -140,7 +141,7 @@ impl SpringStiffness {
 
 /// One step of Walton's incremental-slip model; returns the updated spring force S (N).
 ///
-/// Steps (SPEC §2): scale T* by N/N_old; split Δs along and across S; detect a reversal
+/// Steps (SPEC §2): T* follows N (T* = τ·N, [`TangentialHistory::turning_ratio`]); split Δs along and across S; detect a reversal
 /// (T* ← |S|); choose k_t on the loading or unloading branch; S += k_t·Δs_∥ + k_t0·Δs_⊥;
 /// if S passed through zero its direction flips (T* negated, now loading); cap |S| ≤ μN.
 #[inline]
@@ -148,13 +149,10 @@ fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut Tange
     let (normal_force, slip, magnitude) = (input.normal_force, input.slip, input.spring_length);
     let cap = friction * normal_force;
     if cap <= 0.0 {
-        *h = TangentialHistory { normal_force_old: normal_force.max(0.0), ..Default::default() };
+        *h = TangentialHistory::default();
         return DVec3::ZERO;
     }
-    if h.normal_force_old > 0.0 {
-        h.turning_point *= normal_force / h.normal_force_old;
-    }
-    h.normal_force_old = normal_force;
+    let mut t_star = h.turning_ratio * normal_force;
 
     let direction = if magnitude > 0.0 {
         input.spring_direction
@@ -163,7 +161,7 @@ fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut Tange
         if slip_length == 0.0 {
             return h.vector;
         }
-        h.turning_point = 0.0;
+        t_star = 0.0;
         h.loading = true;
         slip * (1.0 / slip_length)
     };
@@ -172,10 +170,9 @@ fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut Tange
 
     let loading = slip_along >= 0.0;
     if loading != h.loading {
-        h.turning_point = magnitude;
+        t_star = magnitude;
         h.loading = loading;
     }
-    let t_star = h.turning_point;
     let base = if loading {
         let span = cap - t_star;
         if span > 0.0 { 1.0 - (magnitude - t_star) / span } else { 0.0 }
@@ -189,9 +186,10 @@ fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut Tange
     let along = magnitude + kt * slip_along;
     if along < 0.0 {
         // The force passed through zero: it now points the other way and grows again.
-        h.turning_point = -h.turning_point;
+        t_star = -t_star;
         h.loading = true;
     }
+    h.turning_ratio = t_star / normal_force;
     let mut spring = along * direction + kt0 * slip_across;
     let new_magnitude = spring.length();
     if new_magnitude > cap {
