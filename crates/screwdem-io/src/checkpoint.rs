@@ -65,13 +65,17 @@ pub enum CheckpointError {
     Write { path: PathBuf, source: std::io::Error },
 }
 
+/// The file's bytes: the header, then the payload serialised straight after it (one buffer, so
+/// the largest checkpoint costs its size once in memory, not twice).
 fn encode(c: &Checkpoint) -> Vec<u8> {
-    let payload = postcard::to_stdvec(c).expect("checkpoint state serialises");
-    let mut out = Vec::with_capacity(24 + payload.len());
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
+    let mut header = Vec::with_capacity(24);
+    header.extend_from_slice(MAGIC);
+    header.resize(24, 0);
+    let mut out = postcard::to_extend(c, header).expect("checkpoint state serialises");
+    let payload_len = (out.len() - 24) as u64;
+    let crc = crc32fast::hash(&out[24..]);
+    out[12..20].copy_from_slice(&payload_len.to_le_bytes());
+    out[20..24].copy_from_slice(&crc.to_le_bytes());
     out
 }
 

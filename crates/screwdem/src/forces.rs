@@ -222,7 +222,6 @@ pub fn wall_forces(
                 let force = f.total(n);
                 out.force += force;
                 out.torque += -lever * n.cross(f.tangential);
-                out.wall_torque += (point - pose.origin()).cross(-force);
                 out.touching += 1;
                 if let (Some(h), Some(t_wall)) = (heat, wall.temperature)
                     && wall.geometry.heated(c.feature)

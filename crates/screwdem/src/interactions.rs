@@ -258,8 +258,6 @@ pub struct WallOutput {
     pub force: DVec3,
     /// Torque on the particle about its centre (N·m).
     pub torque: DVec3,
-    /// Torque on the wall about its rotation origin (world origin if static) (N·m).
-    pub wall_torque: DVec3,
     /// Heat flow into the particle (W).
     pub heat: f64,
     /// Number of features touching.

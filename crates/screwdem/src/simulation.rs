@@ -376,12 +376,18 @@ impl Simulation {
         }
     }
 
+    /// Sums the loads on each wall: the opposite of the forces on the particles, and their torque
+    /// about the wall's rotation origin o. An entry's contacts act at x_c = x − l·n, so their
+    /// torque on the wall Σ (x_c − o) × (−F) is −(x − o) × ΣF minus the entry's torque on the
+    /// particle, Σ (−l·n) × F.
     fn sum_wall_loads(&mut self) {
         let mut loads = vec![WallLoad::default(); self.walls.len()];
-        for (k, o) in self.wall_contacts.output.iter().enumerate() {
-            let load = &mut loads[self.wall_contacts.wall[k] as usize];
+        let WallContacts { particle, wall, output, .. } = &self.wall_contacts;
+        for ((o, &w), &s) in output.iter().zip(wall).zip(particle) {
+            let load = &mut loads[w as usize];
+            let arm = self.particles.position[s as usize] - self.ws.poses[w as usize].origin();
             load.force -= o.force;
-            load.torque += o.wall_torque;
+            load.torque -= arm.cross(o.force) + o.torque;
         }
         self.ws.wall_loads = loads;
     }

@@ -176,3 +176,41 @@ fn kinetic_energy_never_increases_with_dissipative_laws() {
         assert!(worst_rise <= 1e-12, "{name}: kinetic energy rose by {worst_rise:e} of E0 between free flights");
     }
 }
+
+/// The load on a wall is what its contacts exert: the force −ΣF and the torque about the wall's
+/// origin Σ (x_c − o) × (−F) with each force applied at its contact point x_c = x − l·n,
+/// l = R − α/2. Spinning, sliding spheres of several sizes pressed onto the floor y = 0 at
+/// various places, one step; each contact's force is read back from the simulation.
+#[test]
+fn wall_load_is_the_moment_of_the_contact_forces() {
+    let mut rng = SplitMix64(11);
+    let spheres: Vec<NewParticle> = (0..12)
+        .map(|k| {
+            let radius = rng.range(R_MIN, R_MAX);
+            let x = DVec3::new(rng.range(-0.05, 0.05), radius * rng.range(0.97, 0.995), rng.range(-0.05, 0.05));
+            let mut s = sphere(x, rng.vector(0.5) + DVec3::new(0.0, -0.1 * k as f64, 0.0), radius);
+            s.angular_velocity = rng.vector(200.0);
+            s
+        })
+        .collect();
+    let law = walton_law(K1, RESTITUTION, FRICTION);
+    let mut sim = simulation(settings(time_step(), 1e-3, Domain::default()), law, vec![floor()], &spheres);
+    let before = sim.particles.position.clone();
+    let radius = sim.particles.radius.clone();
+    sim.step().expect("step");
+    let (mut force, mut torque, mut scale, mut contacts) = (DVec3::ZERO, DVec3::ZERO, 0.0, 0);
+    for (s, f) in sim.wall_forces_on_particles(0) {
+        let x = before[s];
+        let overlap = radius[s] - x.y;
+        let point = x - (radius[s] - 0.5 * overlap) * DVec3::Y;
+        force -= f;
+        torque += point.cross(-f);
+        scale += point.length() * f.length();
+        contacts += 1;
+    }
+    assert_eq!(contacts, spheres.len(), "every sphere touches the floor");
+    let load = sim.wall_loads()[0];
+    assert!((load.force - force).length() <= 1e-14 * force.length(), "force {:?} vs {force:?}", load.force);
+    assert!((load.torque - torque).length() <= 1e-12 * scale, "torque {:?} vs {torque:?}", load.torque);
+    assert!(torque.length() > 1e-3 * scale, "the torques do not cancel: the test has something to check");
+}
