@@ -10,7 +10,7 @@
 use crate::common::{RADIUS, SplitMix64};
 use screwdem::DVec3;
 use screwdem::walls::mesh::{self, Resolution, ScrewWindow, Triangle};
-use screwdem::walls::screw::{ADVANCING, RETREATING, ROOT};
+use screwdem::walls::screw::{ADVANCING, END, RETREATING, ROOT};
 use screwdem::walls::{
     ContactBuf, Plane, Polygon, Revolution, Screw, ScrewDimensions, Side, SurfaceContact, WallGeometry,
 };
@@ -315,12 +315,13 @@ fn cross_channel_runs_from_advancing_to_retreating_face() {
 }
 
 /// Spinning about its own axis (either direction, any origin on the axis) the screw's surface
-/// sweeps at |Ω|·L/(2π): the flight shifts by C·Δθ along z; the root is invariant.
+/// sweeps at |Ω|·max(L/(2π), R_f): the flight shifts by C·Δθ along z, the root is invariant, and
+/// the end face's radial edges cross the end plane at up to the tip speed |Ω|·R_f.
 #[test]
-fn sweep_speed_about_own_axis_is_rate_times_lead_over_two_pi() {
+fn sweep_speed_about_own_axis_bounds_flights_and_end_face() {
     let screw = paper_screw(1, 0.0);
     let rate = -100.0 * TAU / 60.0;
-    let expected = rate.abs() * LEAD / TAU;
+    let expected = rate.abs() * (LEAD / TAU).max(Shape::of(&screw).tip);
     for (origin, axis) in [(DVec3::ZERO, DVec3::Z), (DVec3::new(0.0, 0.0, 0.1), -DVec3::Z)] {
         let speed = screw.sweep_speed(origin, axis, rate).expect("bounded");
         assert!((speed - expected).abs() < 1e-12 * expected, "sweep speed {speed} m/s, expected {expected} m/s");
@@ -375,9 +376,15 @@ fn screw_mesh_faces_the_channel_and_has_the_exact_area() {
         for t in &triangles {
             // Just off the centroid, the triangle's own surface is among the features reported
             // (slivers at the trimmed ends lie within microns of a corner, so not always the nearest).
+            // A probe that lands beyond the end plane touches the end face, which the mesh does
+            // not draw.
             let n = unit_normal(t);
+            let probe = (t[0] + t[1] + t[2]) / 3.0 + 1e-5 * n;
+            if probe.z > screw.dimensions().end {
+                continue;
+            }
             let mut buf = ContactBuf::default();
-            screw.contacts((t[0] + t[1] + t[2]) / 3.0 + 1e-5 * n, 1e-3, &mut buf);
+            screw.contacts(probe, 1e-3, &mut buf);
             let normals: Vec<DVec3> = buf.iter().map(|c| c.normal).collect();
             assert!(normals.iter().any(|m| m.dot(n) > 0.99), "triangle {t:?} faces {n:?}, surface normals {normals:?}");
         }
@@ -435,4 +442,95 @@ fn revolution_polygon_and_plane_meshes_face_the_particles() {
     assert!((mesh::area(&triangles) - 0.01).abs() < 1e-12);
     assert!(triangles.iter().all(|t| unit_normal(t).dot(plane.normal) > 1.0 - 1e-12));
     assert!(triangles.iter().flatten().all(|v| (*v - plane.point).dot(plane.normal).abs() < 1e-15));
+}
+
+/// Beyond the screw's end (z > end) a point touches only the end face: the cross-section at
+/// z = end, the root disk r ≤ R_s and each flight's sector R_s ≤ r ≤ R_f where the flight
+/// crosses the end plane. At 400 random points up to 2.2 mm beyond the end (inside and outside
+/// the cross-section, beyond the tip), for one and two starts, the distance is within 2 µm of
+/// the brute-force distance to a dense sampling of the cross-section's edges (root circle, tip
+/// arcs, radial end edges; about 1 µm apart), the normal within 0.5° where the distance exceeds
+/// 0.2 mm, and no flank or root contact appears: before the end face existed, the flights'
+/// continuation beyond the end swept through pellets parked against the torpedo and threw them
+/// out of the machine.
+#[test]
+fn beyond_the_end_only_the_end_face_touches() {
+    let reach = 2.5e-3;
+    for screw in [paper_screw(1, 0.0), paper_screw(2, 3.1e-3)] {
+        let shape = Shape::of(&screw);
+        let end = screw.dimensions().end;
+        // Angular half-width of a flight's sector in the end plane, and the sector centres.
+        let half_angle = shape.half / shape.c;
+        let centres: Vec<f64> =
+            (0..shape.starts).map(|k| (end - shape.offset - k as f64 * shape.pitch) / shape.c).collect();
+        let wrap = |a: f64| a - TAU * (a / TAU).round();
+        let in_section = |x: f64, y: f64| {
+            let r = x.hypot(y);
+            r <= shape.root || (r <= shape.tip && centres.iter().any(|&c| wrap(y.atan2(x) - c).abs() <= half_angle))
+        };
+        let mut edges: Vec<(f64, f64)> = Vec::new();
+        let circle_steps = (TAU / 1e-4) as usize;
+        edges.extend((0..circle_steps).map(|k| {
+            let a = k as f64 * TAU / circle_steps as f64;
+            (shape.root * a.cos(), shape.root * a.sin())
+        }));
+        for &c in &centres {
+            let arc_steps = (2.0 * half_angle / 4e-5) as usize;
+            edges.extend((0..=arc_steps).map(|k| {
+                let a = c - half_angle + 2.0 * half_angle * k as f64 / arc_steps as f64;
+                (shape.tip * a.cos(), shape.tip * a.sin())
+            }));
+            for a in [c - half_angle, c + half_angle] {
+                let radial_steps = ((shape.tip - shape.root) / 1e-6) as usize;
+                edges.extend((0..=radial_steps).map(|k| {
+                    let r = shape.root + (shape.tip - shape.root) * k as f64 / radial_steps as f64;
+                    (r * a.cos(), r * a.sin())
+                }));
+            }
+        }
+        let mut rng = SplitMix64(29 + shape.starts as u64);
+        let mut outside = 0;
+        for _ in 0..400 {
+            let theta = rng.range(0.0, TAU);
+            let rho = rng.range(0.0, shape.tip + 2e-3);
+            let p = DVec3::new(rho * theta.cos(), rho * theta.sin(), end + rng.range(1e-6, 2.2e-3));
+            let (q, in_plane) = if in_section(p.x, p.y) {
+                ((p.x, p.y), 0.0)
+            } else {
+                outside += 1;
+                edges
+                    .iter()
+                    .map(|&(x, y)| ((x, y), (p.x - x).hypot(p.y - y)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .expect("edges sampled")
+            };
+            let expected = (p.z - end).hypot(in_plane);
+            let mut buf = ContactBuf::default();
+            screw.contacts(p, reach, &mut buf);
+            let found: Vec<SurfaceContact> = buf.iter().copied().collect();
+            if expected >= reach + 2e-6 {
+                assert!(found.is_empty(), "{p:?}: {expected} m from the end face, reported {found:?}");
+                continue;
+            }
+            if expected < reach - 2e-6 {
+                assert_eq!(found.len(), 1, "{p:?}: {found:?}");
+                let c = found[0];
+                assert_eq!(c.feature, END, "{p:?}: {c:?}");
+                assert!(
+                    (c.distance - expected).abs() < 2e-6,
+                    "{p:?}: distance {} m, brute force {expected} m",
+                    c.distance
+                );
+                if expected > 2e-4 {
+                    let n = (p - DVec3::new(q.0, q.1, end)).normalize();
+                    assert!(
+                        angle_deg(c.normal, n) < ANGLE_TOLERANCE_DEG,
+                        "{p:?}: normal {:?}, brute force {n:?}",
+                        c.normal
+                    );
+                }
+            }
+        }
+        assert!(outside > 100, "too few points outside the cross-section: {outside}");
+    }
 }

@@ -17,6 +17,10 @@
 //! ρ²·sin²φ + (w − Cφ)² (radial lines rule the helicoid, so r = ρ·cos φ); φ comes from a few
 //! Newton steps on ½ρ²·sin 2φ + C²φ − Cw = 0. When ρ·cos φ exceeds R_f the closest point is on
 //! the helical edge instead (r = R_f, Newton on R_f·ρ·sin φ + C²φ − Cw = 0).
+//!
+//! The screw ends in a flat face at z = end (feature [`END`]): the cross-section there, the root
+//! disk r ≤ R_s and the flight's annular sector R_s ≤ r ≤ R_f, |u(θ, end)| ≤ b/2. A point beyond
+//! the end touches only that face or its edges, never the flights' continuation.
 
 use super::{ContactBuf, SurfaceContact, WallGeometry};
 use glam::DVec3;
@@ -28,6 +32,9 @@ pub const ROOT: u32 = 0;
 pub const ADVANCING: u32 = 1;
 /// Feature id of the retreating flank (upstream face of a flight, with its half of the land and edge).
 pub const RETREATING: u32 = 2;
+/// Feature id of the end face: the screw's cross-section (root and flights) at its end z = end,
+/// with its edges.
+pub const END: u32 = 3;
 
 /// Newton iterations for the closest flank point; converged to round-off for |φ| < 1.
 const NEWTON_STEPS: usize = 6;
@@ -140,6 +147,44 @@ impl Screw {
         (-eps..=width + eps).contains(&from_advancing).then(|| (from_advancing / width).clamp(0.0, 1.0))
     }
 
+    /// Distance (m) and outward normal from the end face to a point `p` beyond it (p.z > end).
+    ///
+    /// The closest point lies in the plane z = end: p's own projection when that lies on the
+    /// cross-section (inside the root disk, or on the flight's sector), the flight's tip arc
+    /// when p is beyond it at an angle of the sector, else the nearer of the root disk's rim and
+    /// the nearer radial end edge of the flight, at angle ψ + (u ∓ b/2)/C where the flank meets
+    /// the end plane (u(ψ', end) = u(ψ, end) − C·(ψ' − ψ)).
+    fn end_face(&self, p: DVec3) -> (f64, DVec3) {
+        let d = &self.dims;
+        let rho = (p.x * p.x + p.y * p.y).sqrt();
+        let (x, y) = (p.x, p.y);
+        let (qx, qy) = if rho <= d.root_radius {
+            (x, y)
+        } else {
+            let psi = y.atan2(x);
+            let u = self.axial_offset(psi, d.end);
+            let half = 0.5 * d.axial_flight_width;
+            if u.abs() <= half {
+                let r = rho.min(d.flight_radius);
+                (x * r / rho, y * r / rho)
+            } else {
+                let (s, c) = (psi + (u - half.copysign(u)) / self.c).sin_cos();
+                let t = (x * c + y * s).clamp(d.root_radius, d.flight_radius);
+                let (ex, ey) = (t * c, t * s);
+                let rim = d.root_radius / rho;
+                let (rx, ry) = (x * rim, y * rim);
+                if (x - ex).powi(2) + (y - ey).powi(2) < (x - rx).powi(2) + (y - ry).powi(2) {
+                    (ex, ey)
+                } else {
+                    (rx, ry)
+                }
+            }
+        };
+        let delta = p - DVec3::new(qx, qy, d.end);
+        let distance = delta.length();
+        (distance, delta / distance)
+    }
+
     /// Closest point on the flank or its edge of the nearest flight, for a point at radius
     /// `rho` and angle `psi` with axial offset `w` from the flank. Returns (signed distance,
     /// outward normal) where `side` = +1 for an advancing flank (solid toward −z), −1 for a
@@ -199,6 +244,13 @@ impl WallGeometry for Screw {
         if p.z < d.start - reach || p.z > d.end + reach {
             return;
         }
+        if p.z > d.end {
+            let (distance, normal) = self.end_face(p);
+            if distance < reach {
+                out.push(SurfaceContact { feature: END, distance, normal });
+            }
+            return;
+        }
         let rho = (p.x * p.x + p.y * p.y).sqrt();
         let psi = p.y.atan2(p.x);
         let u = self.axial_offset(psi, p.z);
@@ -239,10 +291,11 @@ impl WallGeometry for Screw {
     }
 
     fn sweep_speed(&self, origin: DVec3, axis: DVec3, rate: f64) -> Option<f64> {
-        // Turning about its own axis by Δθ shifts the flight by C·Δθ along z; the root is invariant.
+        // Turning about its own axis by Δθ shifts the flight by C·Δθ along z; the root is invariant;
+        // the end face's radial edges sweep across the end plane at up to R_f per radian.
         let coaxial = axis.cross(DVec3::Z).length() < 1e-12 && origin.truncate().length() < 1e-12;
         if coaxial {
-            Some(rate.abs() * self.c)
+            Some(rate.abs() * self.c.max(self.dims.flight_radius))
         } else {
             Some(
                 rate.abs()
