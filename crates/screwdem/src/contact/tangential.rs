@@ -141,9 +141,10 @@ impl SpringStiffness {
 
 /// One step of Walton's incremental-slip model; returns the updated spring force S (N).
 ///
-/// Steps (SPEC §2): T* follows N (T* = τ·N, [`TangentialHistory::turning_ratio`]); split Δs along and across S; detect a reversal
-/// (T* ← |S|); choose k_t on the loading or unloading branch; S += k_t·Δs_∥ + k_t0·Δs_⊥;
-/// if S passed through zero its direction flips (T* negated, now loading); cap |S| ≤ μN.
+/// Steps (SPEC §2): T* follows N (T* = τ·N, [`TangentialHistory::turning_ratio`]); split Δs
+/// along and across S; detect a reversal (T* ← |S|); choose k_t on the loading or unloading
+/// branch; S += k_t·Δs_∥ + k_t0·Δs_⊥; if S passed through zero its direction flips (T* negated,
+/// now loading); cap |S| ≤ μN.
 #[inline]
 fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut TangentialHistory) -> DVec3 {
     let (normal_force, slip, magnitude) = (input.normal_force, input.slip, input.spring_length);

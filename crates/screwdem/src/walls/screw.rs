@@ -23,7 +23,7 @@
 //! the end touches only that face or its edges, never the flights' continuation.
 
 use super::{ContactBuf, SurfaceContact, WallGeometry};
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
 
 /// Feature id of the root cylinder.
@@ -156,31 +156,25 @@ impl Screw {
     /// the end plane (u(ψ', end) = u(ψ, end) − C·(ψ' − ψ)).
     fn end_face(&self, p: DVec3) -> (f64, DVec3) {
         let d = &self.dims;
-        let rho = (p.x * p.x + p.y * p.y).sqrt();
-        let (x, y) = (p.x, p.y);
-        let (qx, qy) = if rho <= d.root_radius {
-            (x, y)
+        let xy = p.truncate();
+        let rho = xy.length();
+        let closest = if rho <= d.root_radius {
+            xy
         } else {
-            let psi = y.atan2(x);
+            let psi = xy.y.atan2(xy.x);
             let u = self.axial_offset(psi, d.end);
             let half = 0.5 * d.axial_flight_width;
             if u.abs() <= half {
-                let r = rho.min(d.flight_radius);
-                (x * r / rho, y * r / rho)
+                xy * (rho.min(d.flight_radius) / rho)
             } else {
                 let (s, c) = (psi + (u - half.copysign(u)) / self.c).sin_cos();
-                let t = (x * c + y * s).clamp(d.root_radius, d.flight_radius);
-                let (ex, ey) = (t * c, t * s);
-                let rim = d.root_radius / rho;
-                let (rx, ry) = (x * rim, y * rim);
-                if (x - ex).powi(2) + (y - ey).powi(2) < (x - rx).powi(2) + (y - ry).powi(2) {
-                    (ex, ey)
-                } else {
-                    (rx, ry)
-                }
+                let e = DVec2::new(c, s);
+                let edge = e * xy.dot(e).clamp(d.root_radius, d.flight_radius);
+                let rim = xy * (d.root_radius / rho);
+                if xy.distance_squared(edge) < xy.distance_squared(rim) { edge } else { rim }
             }
         };
-        let delta = p - DVec3::new(qx, qy, d.end);
+        let delta = p - closest.extend(d.end);
         let distance = delta.length();
         (distance, delta / distance)
     }
