@@ -185,6 +185,12 @@ enum Command {
         /// --reuse); checks whose cases have not run are reported as not measured.
         #[arg(long)]
         report_only: bool,
+        /// Run only these cases (run-folder names under --out/runs, repeatable or
+        /// comma-separated), e.g. --only sensitivity --case restricted-100-gap-3.5mm; the selected
+        /// checks take their other cases from earlier invocations (implies --reuse) or report them
+        /// as not measured.
+        #[arg(long = "case", value_name = "CASE", value_delimiter = ',')]
+        cases: Vec<String>,
     },
     /// List the built-in presets.
     Presets,
@@ -267,9 +273,20 @@ fn main() -> ExitCode {
                 })
             }
         },
-        Command::Validate { quick, out, threads, only, sets, reuse, report_only } => {
-            validate_command(quick, out, threads, only, sets, reuse, report_only)
-        }
+        Command::Validate { quick, out, threads, only, sets, reuse, report_only, cases } => validate_command(
+            validate::Options {
+                quick,
+                out,
+                threads: threads.unwrap_or(0),
+                only,
+                sets,
+                reuse,
+                report_only,
+                cases,
+                interrupt: Some(interrupt_flag()),
+            },
+            threads,
+        ),
         Command::Presets => {
             for p in presets::PRESETS {
                 println!("{:<24} {}", p.name, p.description);
@@ -608,16 +625,8 @@ fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::pa
 }
 
 /// `screwdem validate`: runs the suite, writes the report, maps the outcome to the exit code.
-fn validate_command(
-    quick: bool,
-    out: PathBuf,
-    threads: Option<usize>,
-    only: Vec<String>,
-    sets: Vec<String>,
-    reuse: bool,
-    report_only: bool,
-) -> ExitCode {
-    let unknown: Vec<&String> = only.iter().filter(|n| !validate::check_names().contains(&n.as_str())).collect();
+fn validate_command(mut opts: validate::Options, threads: Option<usize>) -> ExitCode {
+    let unknown: Vec<&String> = opts.only.iter().filter(|n| !validate::check_names().contains(&n.as_str())).collect();
     if !unknown.is_empty() {
         eprintln!(
             "error: unknown check {}; checks: {}",
@@ -626,24 +635,15 @@ fn validate_command(
         );
         return ExitCode::from(EXIT_BAD_INPUT);
     }
-    let threads = match start_threads(threads) {
+    opts.threads = match start_threads(threads) {
         Ok(t) => t,
         Err(code) => return code,
     };
-    if let Some(bad) = sets.iter().find(|s| !s.contains('=')) {
+    if let Some(bad) = opts.sets.iter().find(|s| !s.contains('=')) {
         eprintln!("error: --set `{bad}`: expected KEY=VALUE");
         return ExitCode::from(EXIT_BAD_INPUT);
     }
-    let opts = validate::Options {
-        quick,
-        out: out.clone(),
-        threads,
-        only,
-        sets,
-        reuse,
-        report_only,
-        interrupt: Some(interrupt_flag()),
-    };
+    let out = opts.out.clone();
     let report = out.join("validation.md");
     match validate::validate(&opts) {
         Ok(validate::Outcome::Completed { failed, not_measured, total }) => {
@@ -668,6 +668,10 @@ fn validate_command(
         Ok(validate::Outcome::Interrupted) => {
             println!("validation interrupted; partial report in {}", report.display());
             ExitCode::from(EXIT_INTERRUPTED)
+        }
+        Ok(validate::Outcome::UnknownCases(message)) => {
+            eprintln!("error: {message}");
+            ExitCode::from(EXIT_BAD_INPUT)
         }
         Err(e) => {
             eprintln!("error: {e}");

@@ -59,6 +59,10 @@ pub struct Options {
     /// Simulate nothing: report from the cases finished earlier (implies `reuse`); checks whose
     /// cases have not run are reported as not measured.
     pub report_only: bool,
+    /// Run only these cases (run-folder names, e.g. `restricted-100-gap-3.5mm`); the selected
+    /// checks take their other cases from earlier invocations when those finished, as with
+    /// `report_only`, and report them as not measured otherwise. Empty: every case.
+    pub cases: Vec<String>,
     pub interrupt: Option<Arc<AtomicBool>>,
 }
 
@@ -70,6 +74,9 @@ pub enum Outcome {
     RunFailed(Vec<String>),
     /// Interrupted (Ctrl-C); the report of what finished is written.
     Interrupted,
+    /// A `--case` named no case of the selected checks (the message lists theirs); nothing of
+    /// it ran.
+    UnknownCases(String),
 }
 
 /// A verdict.
@@ -315,6 +322,10 @@ struct Ctx {
     reuse: bool,
     /// Use finished cases only; run nothing.
     report_only: bool,
+    /// When not empty, the only cases that may run (others: finished ones reused, or not run).
+    run_only: Vec<String>,
+    /// Every case name the selected checks asked for, in order (to name the valid `--case`s).
+    requested: Vec<String>,
     cases: Vec<CaseRecord>,
     interrupted: bool,
 }
@@ -324,6 +335,9 @@ impl Ctx {
     fn case(&mut self, name: &str, base: &str, sets: &[String]) -> Result<Value, String> {
         if let Some(c) = self.cases.iter().find(|c| c.name == name) {
             return c.summary.clone().ok_or_else(|| c.error.clone().unwrap_or_default());
+        }
+        if !self.requested.iter().any(|r| r == name) {
+            self.requested.push(name.to_string());
         }
         if self.interrupted {
             return Err("the suite was interrupted".into());
@@ -347,6 +361,9 @@ impl Ctx {
         }
         if self.report_only {
             return Err(format!("case `{name}` has not been run (--report-only uses finished cases only)"));
+        }
+        if !self.run_only.is_empty() && !self.run_only.iter().any(|c| c == name) {
+            return Err(format!("case `{name}` has not been run (not among --case {})", self.run_only.join(",")));
         }
         let started = Instant::now();
         eprintln!("validate: case `{name}` {}", sets.join(" "));
@@ -465,8 +482,10 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
         threads: opts.threads,
         interrupt: opts.interrupt.clone(),
         sets: opts.sets.clone(),
-        reuse: opts.reuse || opts.report_only,
+        reuse: opts.reuse || opts.report_only || !opts.cases.is_empty(),
         report_only: opts.report_only,
+        run_only: opts.cases.clone(),
+        requested: Vec::new(),
         cases: Vec::new(),
         interrupted: false,
     };
@@ -508,6 +527,14 @@ pub fn validate(opts: &Options) -> Result<Outcome, String> {
     write_report(opts, &date, wall, &sections, &ctx)?;
     if ctx.interrupted {
         return Ok(Outcome::Interrupted);
+    }
+    let unknown: Vec<&String> = opts.cases.iter().filter(|c| !ctx.requested.contains(c)).collect();
+    if !unknown.is_empty() {
+        return Ok(Outcome::UnknownCases(format!(
+            "--case {}: not a case of the selected checks; their cases: {}",
+            unknown.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", "),
+            ctx.requested.join(", ")
+        )));
     }
     if !failed_runs.is_empty() {
         return Ok(Outcome::RunFailed(failed_runs));

@@ -585,9 +585,11 @@ pub(super) fn check_numerics(ctx: &mut Ctx) -> Result<Section, String> {
          converged in the time step when halving dt moves it by no more than twice what changing the seed moves it \
          (the statistical noise of the run), or by less than 5 % of its value.",
     );
-    let base = ctx.case("screw-section", SCREW_SECTION, &section_sets(ctx, &[]))?;
-    let half = ctx.case("screw-section-dt-half", SCREW_SECTION, &section_sets(ctx, &["time.dt=2.36e-5"]))?;
-    let seed = ctx.case("screw-section-seed-4", SCREW_SECTION, &section_sets(ctx, &["seed=4"]))?;
+    // All three are asked for before any is required, so that `--case` can run any one of them.
+    let base = ctx.case("screw-section", SCREW_SECTION, &section_sets(ctx, &[]));
+    let half = ctx.case("screw-section-dt-half", SCREW_SECTION, &section_sets(ctx, &["time.dt=2.36e-5"]));
+    let seed = ctx.case("screw-section-seed-4", SCREW_SECTION, &section_sets(ctx, &["seed=4"]));
+    let (base, half, seed) = (base?, half?, seed?);
     s.runs = vec!["screw-section".into(), "screw-section-dt-half".into(), "screw-section-seed-4".into()];
     let (fb, fh, fs) = (figures(&base), figures(&half), figures(&seed));
     let items: [(&str, Getter, f64); 7] = [

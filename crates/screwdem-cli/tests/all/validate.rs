@@ -99,6 +99,29 @@ fn shortened_screw_section_runs_and_reports() {
         assert_eq!(resumed[key], finished[key], "`{key}` after resuming");
     }
     assert!(out.join("runs/screw-section/validate-case.json").is_file());
+
+    // --case runs only the named case: the time-step check takes the finished section, runs the
+    // other seed and leaves the halved-dt case not run.
+    let numerics = |extra: &[&str]| {
+        let mut args = vec!["validate", "--quick", "--only", "numerics", "--out", out.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&SHORT);
+        screwdem(&args)
+    };
+    let o = numerics(&["--case", "screw-section-seed-4"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(stderr.contains("case `screw-section` reused"), "{stderr}");
+    assert!(out.join("runs/screw-section-seed-4/summary.json").is_file());
+    assert!(!out.join("runs/screw-section-dt-half").exists());
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    assert!(md.contains("case `screw-section-dt-half` has not been run (not among --case"), "{md}");
+    assert_eq!(summary("screw-section")["kinetic_energy_j"], finished["kinetic_energy_j"], "the section was not rerun");
+    // A --case that none of the selected checks has is a usage error naming the valid ones.
+    let o = numerics(&["--case", "no-such-case"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`no-such-case`") && stderr.contains("screw-section-dt-half"), "{stderr}");
 }
 
 /// An unknown check and a missing --out are usage errors (exit 2).
