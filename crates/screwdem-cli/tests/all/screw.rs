@@ -365,7 +365,8 @@ fn unit_normal([a, b, c]: &Triangle) -> DVec3 {
 /// The whole-screw triangulation, coarse (0.05 rad, 2 mm): every triangle faces the channel
 /// (its normal agrees with the analytic normal just off its centroid), no edge exceeds 2 mm,
 /// and the total area matches the exact area of root strip, lands and helicoid flanks over
-/// [start, end] to 10⁻³ (the chord loss is of order Δθ²/6).
+/// [start, end] plus the end face (root disk πR_s² and one sector ½(b/C)(R_f² − R_s²) per
+/// flight) to 10⁻³ (the chord loss is of order Δθ²/6).
 #[test]
 fn screw_mesh_faces_the_channel_and_has_the_exact_area() {
     let resolution = Resolution::new(0.05, 2e-3);
@@ -376,11 +377,11 @@ fn screw_mesh_faces_the_channel_and_has_the_exact_area() {
         for t in &triangles {
             // Just off the centroid, the triangle's own surface is among the features reported
             // (slivers at the trimmed ends lie within microns of a corner, so not always the nearest).
-            // A probe that lands beyond the end plane touches the end face, which the mesh does
-            // not draw.
+            // A probe off a flank or land sliver at the trim that lands beyond the end plane
+            // touches the end face instead.
             let n = unit_normal(t);
             let probe = (t[0] + t[1] + t[2]) / 3.0 + 1e-5 * n;
-            if probe.z > screw.dimensions().end {
+            if probe.z > screw.dimensions().end && n.z < 0.99 {
                 continue;
             }
             let mut buf = ContactBuf::default();
@@ -394,7 +395,9 @@ fn screw_mesh_faces_the_channel_and_has_the_exact_area() {
         let flanks = 2.0 * shape.starts as f64 * (length / c) * (helicoid(shape.tip) - helicoid(shape.root));
         let root = TAU * shape.root * length * (shape.pitch - b) / shape.pitch;
         let land = TAU * shape.tip * length * b / shape.pitch;
-        let exact = flanks + root + land;
+        let end_face =
+            PI * shape.root.powi(2) + shape.starts as f64 * 0.5 * (b / c) * (shape.tip.powi(2) - shape.root.powi(2));
+        let exact = flanks + root + land + end_face;
         let area = mesh::area(&triangles);
         assert!((area - exact).abs() < 1e-3 * exact, "mesh area {area} m², exact {exact} m²");
     }

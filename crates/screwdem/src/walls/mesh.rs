@@ -151,8 +151,9 @@ pub struct ScrewWindow {
 }
 
 /// The whole screw: root cylinder between the flights, both flanks (helicoids from root to
-/// flight radius) and the land of every flight start, trimmed at the axial range [start, end].
-/// The flights' cut ends at `start` and `end` are left open.
+/// flight radius) and the land of every flight start, trimmed at the axial range [start, end],
+/// and the end face at z = end (the root disk and each flight's sector, as the contact code
+/// has it). The start is left open: in every machine the back wall covers it.
 pub fn screw(screw: &Screw, resolution: &Resolution) -> Vec<Triangle> {
     screw_patch(screw, resolution, ScrewWindow { angle: None, axial: None })
 }
@@ -183,7 +184,38 @@ pub fn screw_patch(screw: &Screw, resolution: &Resolution, window: ScrewWindow) 
         context.flank(&mut out, d.root_radius, d.flight_radius, centre + half, 1.0);
         context.flank(&mut out, d.root_radius, d.flight_radius, centre - half, -1.0);
     }
+    if zb >= d.end {
+        end_face(&mut out, screw, &context);
+    }
     out
+}
+
+/// The screw's end face in the plane z = end, normal +z: the root disk r ≤ R_s and, for each
+/// flight k (centre helix z = C·θ + z₀ + k·L/p), the annular sector R_s ≤ r ≤ R_f over the
+/// angles θ ∈ [(end − z_k − b/2)/C, (end − z_k + b/2)/C] where the flight cuts the plane.
+fn end_face(out: &mut Vec<Triangle>, screw: &Screw, context: &StripContext) {
+    let d = screw.dimensions();
+    let (c, half, pitch) = (context.c, 0.5 * d.axial_flight_width, d.lead / d.starts as f64);
+    let mut polar = |r_in: f64, r_out: f64, a: f64, b: f64| {
+        let rows = Resolution::segments(r_out - r_in, context.cell_side) + 1;
+        for [lo, hi] in angle_intervals(a, b, context.window) {
+            let mut grid = Vec::new();
+            for theta in angle_grid(lo, hi, context.step, &[]) {
+                let (s, co) = theta.sin_cos();
+                grid.extend((0..rows).map(|j| {
+                    let r = r_in + (r_out - r_in) * j as f64 / (rows - 1) as f64;
+                    DVec3::new(r * co, r * s, d.end)
+                }));
+            }
+            // The disk's centre column is one point: its degenerate triangles are dropped.
+            push_grid(out, &grid, rows, |_| DVec3::Z);
+        }
+    };
+    polar(0.0, d.root_radius, 0.0, TAU);
+    for k in 0..d.starts {
+        let centre = d.end - d.phase_offset - k as f64 * pitch;
+        polar(d.root_radius, d.flight_radius, (centre - half) / c, (centre + half) / c);
+    }
 }
 
 /// What every helical surface of one screw mesh shares.
