@@ -93,12 +93,13 @@ rate = (ps_b - ps_a) / wall
 print(f"segment: t = {sys.argv[4]} .. {float(sys.argv[4]) + float(sys.argv[5]):g} s, {steps} steps, "
       f"{(ps_b - ps_a) / steps:.0f} pellets on average, {wall:.2f} s wall, {sys.argv[3]} threads")
 print("per-stage wall time of the segment:")
-st = b["stages_s"]
+# A resumed run's timers cover every segment: the segment's are the difference.
+st = {k: v - a["stages_s"][k] for k, v in b["stages_s"].items()}
 total = sum(v for k, v in st.items() if k != "rebuilds")
 for k, v in st.items():
     if k != "rebuilds":
         print(f"  {k:<18}  {v:9.2f} s  {100 * v / total:5.1f} %")
-print(f"  rebuilds            {st['rebuilds'] - a['stages_s']['rebuilds']}")
+print(f"  rebuilds            {st['rebuilds']}")
 p = b["particles"]
 print(f"pellets: inserted {p['inserted']}, removed {p['removed']}, in system {p['in_system']}, lost {p['lost']}")
 print(f"20 s at this rate: {20.0 / 4.72e-5 * (ps_b - ps_a) / steps / rate / 60:.1f} min")

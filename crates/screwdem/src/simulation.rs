@@ -159,7 +159,9 @@ pub struct Snapshot {
     pub steps: u64,
     pub counts: Counts,
     pub rng: Pcg64,
-    pub rebuilds: u64,
+    /// Wall time per stage and neighbour rebuilds so far (run accounting, not physics: a resumed
+    /// run's timers go on from these).
+    pub timers: StageTimers,
     /// Positions at the last neighbour-list build (the list is rebuilt from them on restore).
     pub reference: Vec<DVec3>,
     pub built_at: f64,
@@ -640,7 +642,7 @@ impl Simulation {
             steps: self.steps,
             counts: self.counts.clone(),
             rng: self.rng.clone(),
-            rebuilds: self.timers.rebuilds,
+            timers: self.timers,
             reference: self.ws.reference.clone(),
             built_at: self.ws.built_at,
             needs_rebuild: self.ws.needs_rebuild,
@@ -656,7 +658,7 @@ impl Simulation {
         self.steps = s.steps;
         self.counts = s.counts;
         self.rng = s.rng;
-        self.timers = StageTimers { rebuilds: s.rebuilds, ..StageTimers::default() };
+        self.timers = s.timers;
         self.ws.reference = s.reference;
         self.ws.built_at = s.built_at;
         self.ws.needs_rebuild = s.needs_rebuild;

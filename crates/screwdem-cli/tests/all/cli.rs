@@ -199,6 +199,23 @@ fn resume_continues_bit_for_bit() {
     let o = screwdem(&["resume", halves.to_str().unwrap(), "--duration", "0.5", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(outputs(&whole) == outputs(&halves), "T + resumed T differs from 2T");
+    // The resumed summary's stage timers cover every segment: as many neighbour rebuilds as the
+    // straight run, and a finished run resumed with nothing left to run keeps its timers.
+    let summary = |dir: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+    };
+    let rebuilds = |dir: &Path| summary(dir)["stages_s"]["rebuilds"].as_u64().unwrap();
+    let (straight, resumed) = (rebuilds(&whole), rebuilds(&halves));
+    assert_eq!(resumed, straight, "neighbour rebuilds of the straight and the resumed run");
+    let first = dir.path().join("first");
+    let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(short_hopper(&first, "0.25")).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let timers = summary(&first)["stages_s"].clone();
+    assert!(timers["pair_forces"].as_f64().unwrap() > 0.0);
+    let o = screwdem(&["resume", first.to_str().unwrap(), "--duration", "0.25", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary(&first)["resumed"], 1);
+    assert_eq!(summary(&first)["stages_s"], timers, "stage timers after a resume with nothing to run");
 
     let interrupted = dir.path().join("interrupted");
     let mut child = Command::new(env!("CARGO_BIN_EXE_screwdem"))
