@@ -328,6 +328,35 @@ fn sweep_speed_about_own_axis_bounds_flights_and_end_face() {
     }
 }
 
+/// A point on a flank's normal line, h from its foot point q (0.2–1.5 R_p on the channel side,
+/// or 0.05–0.5 R_p inside the flight), 2 mm or more from root and tip: the flank contact has
+/// distance h and the flank's normal at q to round-off (10⁻¹³ m, 10⁻¹² rad). The closest point
+/// comes from a Newton iteration that stops once converged; one step too few leaves the normal
+/// off by about 10⁻¹⁰ rad, which this catches and the brute-force tolerances do not.
+#[test]
+fn flank_contacts_are_exact_to_round_off() {
+    for screw in [paper_screw(1, 0.0), paper_screw(2, 3.1e-3)] {
+        let shape = Shape::of(&screw);
+        let mut rng = SplitMix64(0xF1A4);
+        for _ in 0..500 {
+            let k = (rng.next_u64() % shape.starts as u64) as u32;
+            let side = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+            let (feature, h) = (
+                if side > 0.0 { ADVANCING } else { RETREATING },
+                if rng.uniform() < 0.8 { rng.range(0.2, 1.5) * RADIUS } else { -rng.range(0.05, 0.5) * RADIUS },
+            );
+            let (theta, r) = (rng.range(0.0, 3.0 * TAU), rng.range(shape.root + 2e-3, shape.tip - 2e-3));
+            let (q, n) = shape.flank(k, side, theta, r);
+            let p = q + h * n;
+            let mut buf = ContactBuf::default();
+            screw.contacts(p, 2.0 * RADIUS, &mut buf);
+            let c = buf.iter().find(|c| c.feature == feature).unwrap_or_else(|| panic!("{p:?}: no flank contact"));
+            assert!((c.distance - h).abs() < 1e-13, "{p:?}: distance {} m, exact {h} m", c.distance);
+            assert!((c.normal - n).length() < 1e-12, "{p:?}: normal {:?}, exact {n:?}", c.normal);
+        }
+    }
+}
+
 /// A point more than the reach from every surface gets no contact: mid-channel at mid-depth,
 /// high above the channel, above the land, and beyond the screw's ends.
 #[test]

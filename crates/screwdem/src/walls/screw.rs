@@ -36,8 +36,27 @@ pub const RETREATING: u32 = 2;
 /// with its edges.
 pub const END: u32 = 3;
 
-/// Newton iterations for the closest flank point; converged to round-off for |φ| < 1.
+/// Most Newton iterations for the closest flank point.
 const NEWTON_STEPS: usize = 6;
+/// A Newton step below this (rad) ends the iteration: near the flank |g''/(2g')| ≤ 1, so the
+/// error left is below the step's square, 10⁻¹⁶ rad (10⁻¹⁸ m at the flight radius).
+const NEWTON_TOLERANCE: f64 = 1e-8;
+
+/// Newton's method for a root of g from φ₀, with `g_and_slope(φ)` = (g(φ), g′(φ)): at most
+/// [`NEWTON_STEPS`] steps, ending after the first below [`NEWTON_TOLERANCE`]. From the
+/// linearised start a point within reach of a flank (|φ| ≲ 0.1) takes two or three.
+#[inline(always)]
+fn newton(mut phi: f64, g_and_slope: impl Fn(f64) -> (f64, f64)) -> f64 {
+    for _ in 0..NEWTON_STEPS {
+        let (g, slope) = g_and_slope(phi);
+        let step = g / slope;
+        phi -= step;
+        if step.abs() <= NEWTON_TOLERANCE {
+            break;
+        }
+    }
+    phi
+}
 
 /// Dimensions of a screw (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -180,23 +199,21 @@ impl Screw {
     }
 
     /// Closest point on the flank or its edge of the nearest flight, for a point at radius
-    /// `rho` and angle `psi` with axial offset `w` from the flank. Returns (signed distance,
-    /// outward normal) where `side` = +1 for an advancing flank (solid toward −z), −1 for a
-    /// retreating one.
+    /// `rho` in the radial direction `e_r` = (cos ψ, sin ψ, 0) with axial offset `w` from the
+    /// flank. Returns (signed distance, outward normal) where `side` = +1 for an advancing flank
+    /// (solid toward −z), −1 for a retreating one.
     #[inline]
-    fn flank(&self, p: DVec3, rho: f64, psi: f64, w: f64, side: f64) -> (f64, DVec3) {
+    fn flank(&self, p: DVec3, rho: f64, e_r: DVec3, w: f64, side: f64) -> (f64, DVec3) {
         let c = self.c;
         let c2 = c * c;
         let rho2 = rho * rho;
         // Closest point on the full helicoid (radial line at angle ψ + φ).
-        let mut phi = c * w / (rho2 + c2);
-        for _ in 0..NEWTON_STEPS {
+        let mut phi = newton(c * w / (rho2 + c2), |phi| {
             let (s2, c2phi) = (2.0 * phi).sin_cos();
-            let g = 0.5 * rho2 * s2 + c2 * phi - c * w;
-            let dg = rho2 * c2phi + c2;
-            phi -= g / dg;
-        }
-        let r = rho * phi.cos();
+            (0.5 * rho2 * s2 + c2 * phi - c * w, rho2 * c2phi + c2)
+        });
+        let (mut sin_phi, mut cos_phi) = phi.sin_cos();
+        let r = rho * cos_phi;
         let (r_edge, on_face) = if r > self.dims.flight_radius {
             (self.dims.flight_radius, false)
         } else if r < self.dims.root_radius {
@@ -207,16 +224,14 @@ impl Screw {
         if !on_face {
             // Closest point on the helical edge at radius r_edge.
             let k = r_edge * rho;
-            phi = c * w / (k + c2);
-            for _ in 0..NEWTON_STEPS {
+            phi = newton(c * w / (k + c2), |phi| {
                 let (s, co) = phi.sin_cos();
-                let g = k * s + c2 * phi - c * w;
-                let dg = k * co + c2;
-                phi -= g / dg;
-            }
+                (k * s + c2 * phi - c * w, k * co + c2)
+            });
+            (sin_phi, cos_phi) = phi.sin_cos();
         }
-        let theta = psi + phi;
-        let (s, co) = theta.sin_cos();
+        // sin and cos of θ = ψ + φ by the addition formulas.
+        let (s, co) = (e_r.y * cos_phi + e_r.x * sin_phi, e_r.x * cos_phi - e_r.y * sin_phi);
         let q = DVec3::new(r_edge * co, r_edge * s, p.z - (w - c * phi));
         if on_face {
             let n = side * DVec3::new(c * s, -c * co, r_edge) / (r_edge * r_edge + c2).sqrt();
@@ -273,7 +288,7 @@ impl WallGeometry for Screw {
         if w * side > 0.0 && lower_bound >= reach {
             return;
         }
-        let (mut distance, mut normal) = self.flank(p, rho, psi, w, side);
+        let (mut distance, mut normal) = self.flank(p, rho, e_r, w, side);
         if u.abs() <= half && rho - d.flight_radius > distance {
             // Inside the flight: leave through the land when it is nearer than the flank.
             distance = rho - d.flight_radius;
