@@ -11,7 +11,7 @@
 # target/bench/paper-fill-<version>-<fill>; it is re-made when missing or refused (a checkpoint
 # from another program version). Each timing copies that folder and runs `screwdem resume` for
 # PAPER_SEGMENT_S more seconds; the rate is the resumed segment's own particle-steps over its own
-# wall time (summary.json totals minus the fill's). Stage timers are those of the segment.
+# wall time (summary.json totals minus the fill's); so are its stage timers.
 # Last line: particle_steps_per_second: X
 set -euo pipefail
 cd "$(dirname "$0")/.."
