@@ -644,6 +644,18 @@ mod tests {
     }
 
     #[test]
+    fn plane_spectrum_peak_reads_the_named_plane() {
+        let v = serde_json::json!({ "throughput": { "planes": [
+            { "plane_s_d": 1.0, "spectrum_peak_hz": 1.5 },
+            { "plane_s_d": 2.0, "spectrum_peak_hz": 1.7 },
+            { "plane_s_d": 3.0, "spectrum_peak_hz": null },
+        ] } });
+        assert_eq!(plane_spectrum_peak(&v, 2.0), Some(1.7));
+        assert_eq!(plane_spectrum_peak(&v, 3.0), None, "not measured");
+        assert_eq!(plane_spectrum_peak(&v, 4.0), None, "no such plane");
+    }
+
+    #[test]
     fn time_steps_shrink_above_200_rpm() {
         assert_eq!(dt_for(100.0), PAPER_DT);
         assert!((dt_for(1120.0) - PAPER_DT * 200.0 / 1120.0).abs() < 1e-18);

@@ -534,7 +534,9 @@ pub(super) fn check_pulsing(ctx: &mut Ctx) -> Result<Section, String> {
     let mut s = Section::new(
         "pulsing",
         "Solids pulsing: discharge spectrum peak at the screw frequency",
-        "Dominant frequency of the discharge rate (stats rows over the steady window) against the screw frequency N/60.",
+        "Dominant frequency of the discharge rate (stats rows over the steady window) against the screw frequency N/60, \
+         and of the flow through the plane s = 2 D inside the conveying zone: the paper's \"periodic filling of the \
+         screw channel\" makes the bulk flow pulsate, which a restriction at the exit may smooth.",
     );
     for exit in ["open", "restricted"] {
         for rpm in PAPER_SPEEDS {
@@ -552,9 +554,31 @@ pub(super) fn check_pulsing(ctx: &mut Ctx) -> Result<Section, String> {
                 }
                 None => row,
             });
+            let row = Row::new(
+                format!("{exit} {rpm} rpm: spectrum peak of the flow through s = 2 D"),
+                format!("{f:.3} Hz"),
+                "Moysey & Thompson 2005, §3.1",
+            )
+            .tol("±10 %");
+            s.rows.push(match plane_spectrum_peak(&v, 2.0) {
+                Some(p) => {
+                    row.ours(format!("{p:.3} Hz")).diff(pct(p, f)).verdict(Verdict::of((p / f - 1.0).abs() <= 0.1))
+                }
+                None => row,
+            });
         }
     }
     Ok(s)
+}
+
+/// Dominant frequency (Hz) of the flow through the throughput plane at `s_d` diameters
+/// (`summary.json` `throughput.planes`), when that plane was measured.
+pub(super) fn plane_spectrum_peak(v: &Value, s_d: f64) -> Option<f64> {
+    at(v, "throughput.planes")?
+        .as_array()?
+        .iter()
+        .find(|plane| num(plane, "plane_s_d").is_some_and(|s| (s - s_d).abs() < 1e-9))
+        .and_then(|plane| num(plane, "spectrum_peak_hz"))
 }
 
 /// Barrel radius of the paper's machine (m).
