@@ -277,7 +277,7 @@ fn main() -> ExitCode {
             validate::Options {
                 quick,
                 out,
-                threads: threads.unwrap_or(0),
+                threads: 0, // the pool's size, set by validate_command once the pool is started
                 only,
                 sets,
                 reuse,
