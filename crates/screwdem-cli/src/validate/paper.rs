@@ -548,24 +548,21 @@ pub(super) fn check_pulsing(ctx: &mut Ctx) -> Result<Section, String> {
                 "Moysey & Thompson 2005, §3.1",
             )
             .tol("±10 %");
-            s.rows.push(match num(&v, "throughput.spectrum_peak_hz") {
+            // A measured peak within 10 % of N/60 passes; an unmeasured one stays not measured.
+            let judged = |row: Row, peak: Option<f64>| match peak {
                 Some(p) => {
                     row.ours(format!("{p:.3} Hz")).diff(pct(p, f)).verdict(Verdict::of((p / f - 1.0).abs() <= 0.1))
                 }
                 None => row,
-            });
+            };
+            s.rows.push(judged(row, num(&v, "throughput.spectrum_peak_hz")));
             let row = Row::new(
                 format!("{exit} {rpm} rpm: spectrum peak of the flow through s = 2 D"),
                 format!("{f:.3} Hz"),
                 "Moysey & Thompson 2005, §3.1",
             )
             .tol("±10 %");
-            s.rows.push(match plane_spectrum_peak(&v, 2.0) {
-                Some(p) => {
-                    row.ours(format!("{p:.3} Hz")).diff(pct(p, f)).verdict(Verdict::of((p / f - 1.0).abs() <= 0.1))
-                }
-                None => row,
-            });
+            s.rows.push(judged(row, plane_spectrum_peak(&v, 2.0)));
         }
     }
     Ok(s)
