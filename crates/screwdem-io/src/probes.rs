@@ -12,7 +12,11 @@
 //! - temperature field: the temperature slab binned by x* × y*;
 //! - fill degree: the pellet volume inside the barrel bore per axial bin over the bin's channel
 //!   volume (the channel cross-section times the bin length);
-//! - feed-throat map: mean (v_z, v_y) of pellets near the mid-plane x = 0 in square bins.
+//! - feed-throat map: mean (v_z, v_y) of pellets near the mid-plane x = 0 in square bins;
+//! - mobilised wall friction: the sums of the normal and friction force magnitudes of the
+//!   pellets touching the barrel bore and the screw in the conveying section
+//!   ([`FRICTION_SECTION_S_D`]), whose ratio is the friction coefficient the plug actually
+//!   mobilises at that surface (the Darnell–Mol balance assumes the full μ everywhere).
 //!
 //! Every stats row adds the cumulative mass that has crossed each throughput plane: the mass now
 //! downstream of the plane plus the mass discharged, less the mass downstream at the start (net
@@ -46,6 +50,20 @@ pub const CROSSING_INTERVAL: f64 = 2e-3;
 /// (5 mm in the paper's machine, more than a pellet diameter).
 const PATCH_DEPTH_D: f64 = 0.1;
 
+/// The conveying section (s/D downstream of the feed opening) over which the wall friction is
+/// summed: from the opening to just before the exit region; the whole section of a periodic
+/// screw.
+pub const FRICTION_SECTION_S_D: [f64; 2] = [0.0, 4.0];
+
+/// Sums over the probe samples of the contact force magnitudes at one surface (N).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FrictionSums {
+    /// Σ N over the touching pellet–surface contacts.
+    pub normal: f64,
+    /// Σ |F_t| over the same contacts.
+    pub tangential: f64,
+}
+
 /// One tagged pellet.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Tracer {
@@ -70,6 +88,8 @@ pub struct ProbeState {
     pub fill: Vec<Moments>,
     /// z-major grid of (z, y) bins: v_z, v_y (m/s).
     pub throat: Vec<[Moments; 2]>,
+    /// Mobilised friction at the barrel bore and at the screw, in the conveying section.
+    pub wall_friction: [FrictionSums; 2],
     /// Probe samples taken in the averaging window.
     pub samples: u64,
     /// Tagged pellets, sorted by id; empty until the injection.
@@ -93,6 +113,8 @@ pub struct ProbeGeometry<'a> {
     rate_z: f64,
     /// Index of the wall that carries the barrel bore ("housing", or "barrel" for a section).
     barrel_wall: Option<usize>,
+    /// Index of the screw wall.
+    screw_wall: usize,
 }
 
 impl<'a> ProbeGeometry<'a> {
@@ -100,7 +122,8 @@ impl<'a> ProbeGeometry<'a> {
     /// about the z axis).
     pub fn new(scenario: &'a Scenario) -> Option<Self> {
         let (spec, info) = (scenario.probes.as_ref()?, scenario.extruder.as_ref()?);
-        let screw_spec = scenario.walls.iter().find(|w| w.name == "screw")?;
+        let screw_wall = scenario.walls.iter().position(|w| w.name == "screw")?;
+        let screw_spec = &scenario.walls[screw_wall];
         let WallShape::Screw(screw) = &screw_spec.shape else { return None };
         let rate_z = match screw_spec.build().rotation {
             Some(r) if r.axis.truncate().length() < 1e-12 && r.origin.truncate().length() < 1e-12 => r.rate * r.axis.z,
@@ -108,7 +131,7 @@ impl<'a> ProbeGeometry<'a> {
             None => 0.0,
         };
         let barrel_wall = scenario.walls.iter().position(|w| w.name == "housing" || w.name == "barrel");
-        Some(Self { spec, info, screw: *screw, rate_z, barrel_wall })
+        Some(Self { spec, info, screw: *screw, rate_z, barrel_wall, screw_wall })
     }
 
     fn frame(&self, t: f64) -> ChannelFrame {
@@ -124,6 +147,14 @@ impl<'a> ProbeGeometry<'a> {
     fn fill_range(&self) -> (f64, f64) {
         let d = self.screw.dimensions();
         (d.start.max(-self.info.opening_end), d.end.min(self.info.barrel_end))
+    }
+
+    /// Axial range (m) of [`FRICTION_SECTION_S_D`], the whole length of a periodic section.
+    fn friction_range(&self) -> (f64, f64) {
+        match self.info.periodic_leads {
+            Some(_) => (f64::NEG_INFINITY, f64::INFINITY),
+            None => (self.z_of(FRICTION_SECTION_S_D[0]), self.z_of(FRICTION_SECTION_S_D[1])),
+        }
     }
 
     fn fill_bins(&self) -> usize {
@@ -223,6 +254,18 @@ impl<'a> ProbeGeometry<'a> {
                     Patch { centre, normal: DVec3::Y, radius, depth: PATCH_DEPTH_D * self.info.barrel_diameter };
                 let kpa = patch.pressure(loads.iter().copied()) / 1e3;
                 state.pressure[k][bin(x_star, spec.pressure.bins)].add(kpa);
+            }
+        }
+
+        let (z0, z1) = self.friction_range();
+        let walls = [self.barrel_wall, Some(self.screw_wall)];
+        for (sums, wall) in state.wall_friction.iter_mut().zip(walls) {
+            let Some(wall) = wall else { continue };
+            for (slot, o) in sim.wall_outputs(wall) {
+                if (z0..=z1).contains(&p.position[slot].z) {
+                    sums.normal += o.normal_force;
+                    sums.tangential += o.tangential_force;
+                }
             }
         }
 
@@ -436,6 +479,7 @@ pub struct PlaneThroughput {
 /// What the probes add to the summary.
 #[derive(Clone, Debug, Default)]
 pub struct ProbeFigures {
+    pub wall_friction: Option<WallFriction>,
     pub velocity: Option<VelocityFigures>,
     pub pressure_kpa: Option<Vec<PressureProfile>>,
     pub temperature_c: Option<TemperatureField>,
@@ -443,6 +487,20 @@ pub struct ProbeFigures {
     pub fill_degree: Option<FillDegree>,
     pub planes: Vec<PlaneThroughput>,
     pub warnings: Vec<String>,
+}
+
+/// `summary.json` `wall_friction`: the friction the pellets mobilise at the walls of the
+/// conveying section over the averaging window, Σ|F_t| / ΣN over the touching contacts (a
+/// force-weighted mean; at most μ, equal to it where every contact slides).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct WallFriction {
+    /// The section [s0, s1] (s/D downstream of the feed opening; `null` for a periodic screw,
+    /// which is measured over its whole length).
+    pub section_s_d: Option<[f64; 2]>,
+    /// At the barrel bore.
+    pub barrel: Option<f64>,
+    /// At the screw (root, flanks and flight tips).
+    pub screw: Option<f64>,
 }
 
 fn centres(n: usize) -> Vec<f64> {
@@ -584,6 +642,15 @@ impl ProbeGeometry<'_> {
                 table.push(vec![z, y, acc[0].mean, acc[1].mean, acc[0].count as f64]);
             }
             table.write(&dir.join("throat_velocity.csv"))?;
+        }
+
+        if state.samples > 0 {
+            let ratio = |f: &FrictionSums| (f.normal > 0.0).then(|| f.tangential / f.normal);
+            fig.wall_friction = Some(WallFriction {
+                section_s_d: self.info.periodic_leads.is_none().then_some(FRICTION_SECTION_S_D),
+                barrel: ratio(&state.wall_friction[0]),
+                screw: ratio(&state.wall_friction[1]),
+            });
         }
 
         self.rtd_figures(&dir, state, &mut fig)?;

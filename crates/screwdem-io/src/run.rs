@@ -118,6 +118,8 @@ pub struct Summary {
     pub rtd: Option<Vec<crate::probes::RtdFigure>>,
     /// Channel fill degree along the screw.
     pub fill_degree: Option<crate::probes::FillDegree>,
+    /// Friction mobilised at the barrel and the screw in the conveying section.
+    pub wall_friction: Option<crate::probes::WallFriction>,
     /// Resident memory of the process (bytes; `null` where the system does not report it).
     pub memory: crate::memory::Memory,
 }
@@ -152,6 +154,9 @@ pub struct Throughput {
     pub darnell_mol_kg_per_h: Option<f64>,
     /// The solid-nut bound ρ_b·N·L_s·A_channel at the same bulk density (kg/h).
     pub solid_nut_kg_per_h: Option<f64>,
+    /// Darnell–Mol with the friction the pellets mobilise at the barrel and the screw
+    /// (`wall_friction`) in place of the contact laws' μ (kg/h).
+    pub darnell_mol_mobilised_kg_per_h: Option<f64>,
     /// Net flow through each throughput plane over the same window (`throughput.csv`).
     pub planes: Vec<crate::probes::PlaneThroughput>,
 }
@@ -378,7 +383,6 @@ fn extruder_figures(
     stats: &CsvTable,
     end: f64,
 ) -> (Option<ScrewFigures>, Option<Throughput>, Vec<String>) {
-    use screwdem::measure::plug_flow::{PlugFlowInput, darnell_mol};
     use screwdem::measure::signal::{dominant_frequency, mean_std};
     let Some(ex) = &scenario.extruder else { return (None, None, Vec::new()) };
     let mut warnings = Vec::new();
@@ -420,23 +424,8 @@ fn extruder_figures(
             .map(|l| l.law.tangential.friction())
     };
     let barrel_name = if ex.periodic_leads.is_some() { "barrel" } else { "housing" };
-    let pellet_density = scenario
-        .feeders
-        .first()
-        .map(|f| f.density)
-        .or(scenario.groups.first().map(|g| scenario.materials[g.material as usize].density));
-    let plug = match (friction(barrel_name), friction("screw"), pellet_density) {
-        (Some(fb), Some(fs), Some(rho)) => darnell_mol(&PlugFlowInput {
-            barrel_diameter: ex.barrel_diameter,
-            channel_depth: ex.channel_depth,
-            lead: ex.lead,
-            flight_width: ex.flight_width,
-            starts: ex.starts,
-            barrel_friction: fb,
-            screw_friction: fs,
-            bulk_density: 0.55 * rho,
-            speed: ex.screw_rpm / 60.0,
-        }),
+    let plug = match (friction(barrel_name), friction("screw")) {
+        (Some(fb), Some(fs)) => plug_flow(scenario, fb, fs),
         _ => None,
     };
     if plug.is_none() {
@@ -450,10 +439,35 @@ fn extruder_figures(
             spectrum_peak_hz,
             darnell_mol_kg_per_h: plug.map(|p| p.throughput * 3600.0),
             solid_nut_kg_per_h: plug.map(|p| p.solid_nut * 3600.0),
+            darnell_mol_mobilised_kg_per_h: None,
             planes: Vec::new(),
         }),
         warnings,
     )
+}
+
+/// The Darnell–Mol prediction of an extruder scenario's geometry and speed for barrel and screw
+/// frictions `fb` and `fs`, at bulk density 0.55 × the pellet density; `None` without an
+/// extruder or pellets, or when the plug does not convey.
+fn plug_flow(scenario: &Scenario, fb: f64, fs: f64) -> Option<screwdem::measure::plug_flow::PlugFlow> {
+    use screwdem::measure::plug_flow::{PlugFlowInput, darnell_mol};
+    let ex = scenario.extruder.as_ref()?;
+    let pellet_density = scenario
+        .feeders
+        .first()
+        .map(|f| f.density)
+        .or(scenario.groups.first().map(|g| scenario.materials[g.material as usize].density))?;
+    darnell_mol(&PlugFlowInput {
+        barrel_diameter: ex.barrel_diameter,
+        channel_depth: ex.channel_depth,
+        lead: ex.lead,
+        flight_width: ex.flight_width,
+        starts: ex.starts,
+        barrel_friction: fb,
+        screw_friction: fs,
+        bulk_density: 0.55 * pellet_density,
+        speed: ex.screw_rpm / 60.0,
+    })
 }
 
 /// Number of steps that covers `duration` with step `dt` (a final partial step is not taken).
@@ -720,6 +734,10 @@ fn drive(
     figure_warnings.extend(probe_figures.warnings);
     if let Some(t) = throughput.as_mut() {
         t.planes = probe_figures.planes;
+        if let Some(crate::probes::WallFriction { barrel: Some(fb), screw: Some(fs), .. }) = probe_figures.wall_friction
+        {
+            t.darnell_mol_mobilised_kg_per_h = plug_flow(scenario, fb, fs).map(|p| p.throughput * 3600.0);
+        }
     }
     let coordination = coordination_figures(scenario, &driver, 0.5 * sim.time);
     if let Some(c) = &coordination {
@@ -772,6 +790,7 @@ fn drive(
         temperature_c: probe_figures.temperature_c,
         rtd: probe_figures.rtd,
         fill_degree: probe_figures.fill_degree,
+        wall_friction: probe_figures.wall_friction,
         memory: crate::memory::Memory {
             resident_bytes_after_loop: resident_after_loop,
             peak_resident_bytes: crate::memory::status_bytes("VmHWM"),

@@ -222,6 +222,8 @@ pub fn wall_forces(
                 let force = f.total(n);
                 out.force += force;
                 out.torque += -lever * n.cross(f.tangential);
+                out.normal_force += f.normal;
+                out.tangential_force += f.tangential.length();
                 out.touching += 1;
                 if let (Some(h), Some(t_wall)) = (heat, wall.temperature)
                     && wall.geometry.heated(c.feature)

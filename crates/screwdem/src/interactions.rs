@@ -260,6 +260,11 @@ pub struct WallOutput {
     pub torque: DVec3,
     /// Heat flow into the particle (W).
     pub heat: f64,
+    /// Sum of the normal force magnitudes N of the features touching (N).
+    pub normal_force: f64,
+    /// Sum of the tangential (friction) force magnitudes |F_t| of the features touching (N):
+    /// with `normal_force`, the friction mobilised at the wall.
+    pub tangential_force: f64,
     /// Number of features touching.
     pub touching: u8,
 }

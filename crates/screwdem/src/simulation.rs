@@ -18,7 +18,7 @@ use crate::contact::heat::HeatModel;
 use crate::domain::Domain;
 use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
-use crate::interactions::{IdOrder, PairContacts, SavedPair, SavedWallContact, WallContacts};
+use crate::interactions::{IdOrder, PairContacts, SavedPair, SavedWallContact, WallContacts, WallOutput};
 use crate::neighbor::{CellGrid, cell_list::pairs_from_grid};
 use crate::particles::{NewParticle, ParticleId, Particles};
 use crate::region::Region;
@@ -319,10 +319,16 @@ impl Simulation {
     /// Forces of wall `wall` (index into [`Self::walls`]) on the particles it touched at the last
     /// step, as (particle slot, force on the particle in N); the wall receives the opposite.
     pub fn wall_forces_on_particles(&self, wall: usize) -> impl Iterator<Item = (usize, DVec3)> + '_ {
+        self.wall_outputs(wall).map(|(s, o)| (s, o.force))
+    }
+
+    /// The touching entries of wall `wall` at the last step, as (particle slot, output): the
+    /// force, torque and heat on the particle and the normal and friction force magnitudes.
+    pub fn wall_outputs(&self, wall: usize) -> impl Iterator<Item = (usize, &WallOutput)> + '_ {
         let wc = &self.wall_contacts;
         (0..wc.output.len())
             .filter(move |&k| wc.wall[k] as usize == wall && wc.output[k].touching > 0)
-            .map(move |k| (wc.particle[k] as usize, wc.output[k].force))
+            .map(move |k| (wc.particle[k] as usize, &wc.output[k]))
     }
 
     /// Advances the simulation by one time step.

@@ -232,7 +232,10 @@ pub(super) fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
          prediction for the same geometry and friction at ρ_b = 0.55 × 945 kg/m³ (REFERENCES.md §C). Plug flow \
          assumes a full, compacted channel and a rigid plug; a gravity-fed DEM channel is looser, so we expect to be \
          below it (Brüning & Schöppner, Polymers 14 (2022) 256). Plug theory and the paper (§3.3) predict a constant \
-         specific throughput G/N.",
+         specific throughput G/N. Plug flow also assumes that the plug slides on every surface with the full \
+         friction coefficient; the runs measure the friction the pellets actually mobilise at the barrel and at \
+         the screw (Σ|F_t|/ΣN over their contacts, 0–4 D), and the same prediction with those coefficients \
+         tells whether the difference lies in the friction balance.",
     );
     let mut plot = LinePlot::new("Specific throughput", "screw speed (rpm)", "G/N (kg/h per rpm)");
     for exit in ["open", "restricted"] {
@@ -261,6 +264,23 @@ pub(super) fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
                     .tol("G < G_DM")
                     .verdict(Verdict::of(g < p)),
                 );
+                if let (Some(fb), Some(fs), Some(pm)) = (
+                    num(&v, "wall_friction.barrel"),
+                    num(&v, "wall_friction.screw"),
+                    num(&v, "throughput.darnell_mol_mobilised_kg_per_h"),
+                ) {
+                    s.rows.push(
+                        Row::new(
+                            format!("{exit} {rpm} rpm: G against Darnell–Mol at the mobilised friction"),
+                            format!("{pm:.1} kg/h (f_b = {fb:.3}, f_s = {fs:.3} mobilised at 0–4 D)"),
+                            "Darnell & Mol 1956 with Σ|F_t|/ΣN at each surface",
+                        )
+                        .ours(format!("{g:.1} kg/h"))
+                        .diff(pct(g, pm))
+                        .tol("± 20 %")
+                        .verdict(Verdict::of((g / pm - 1.0).abs() <= 0.2)),
+                    );
+                }
             } else {
                 s.rows.push(
                     Row::new(format!("{exit} {rpm} rpm: G"), "below Darnell–Mol", "Darnell & Mol 1956")

@@ -170,6 +170,16 @@ fn short_extruder_run_reports_every_probe() {
     // The preset fills the channel to 0.55 of a 0.55 bulk packing: about 0.30 of its volume.
     assert!((mean_fill - 0.30).abs() < 0.05, "mean fill degree {mean_fill}");
     assert!(summary["rtd"].is_null(), "a periodic section has no tracer inflow");
+    // Every contact's friction is at most μ·N, so the force-weighted ratio is at most μ (the
+    // preset's 0.28 at the barrel, 0.25 at the screw); the pellets do touch and rub both.
+    let friction = &summary["wall_friction"];
+    assert!(friction["section_s_d"].is_null(), "a periodic section is measured over its length");
+    for (surface, mu) in [("barrel", 0.28), ("screw", 0.25)] {
+        let r = friction[surface].as_f64().unwrap_or_else(|| panic!("{surface}: {friction}"));
+        assert!(r > 0.01 && r <= mu * (1.0 + 1e-12), "{surface}: mobilised friction {r}, μ = {mu}");
+    }
+    let mobilised = summary["throughput"]["darnell_mol_mobilised_kg_per_h"].as_f64().expect("Darnell–Mol at it");
+    assert!(mobilised > 0.0 && mobilised.is_finite());
     for file in ["velocity.csv", "pressure.csv", "temperature.csv", "fill_degree.csv"] {
         assert!(out.join("profiles").join(file).is_file(), "{file}");
     }
@@ -220,7 +230,7 @@ fn probes_resume_bit_for_bit() {
         serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
     };
     let (a, b) = (summary(&whole), summary(&halves));
-    for key in ["velocity", "pressure_kpa", "temperature_c", "rtd", "fill_degree", "throughput"] {
+    for key in ["velocity", "pressure_kpa", "temperature_c", "rtd", "fill_degree", "wall_friction", "throughput"] {
         assert_eq!(a[key], b[key], "summary `{key}` differs after resuming");
     }
     let tracers = a["rtd"].as_array().expect("tracers were tagged")[0]["tracers"].as_u64().unwrap();

@@ -198,3 +198,60 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
         assert!(worst_plane < 1e-9, "{name}: stored tangential force leaves the tangent plane by {worst_plane:e}");
     }
 }
+
+/// A pellet sliding on the floor under gravity (Walton–Braun + Walton, μ = 0.3): the wall output
+/// reports its normal force (the weight, and the normal component of the contact force) and its
+/// friction force (the tangential component); while it slides the ratio is μ, once friction has
+/// spun it up to rolling (v = 5/7·v₀ after t = 2v₀/(7μg)) it is a small fraction of μ.
+#[test]
+fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
+    let k1 = 375.0;
+    let g = 9.81;
+    let m = mass(RADIUS);
+    let dt = 1e-5;
+    let mut settings = settings(dt, 0.5 * RADIUS, Domain::default());
+    settings.gravity = DVec3::new(0.0, -g, 0.0);
+    // At the static overlap m·g/K1, so the normal force starts at the weight without a bounce.
+    let start = sphere(DVec3::new(0.0, RADIUS - m * g / k1, 0.0), DVec3::new(0.1, 0.0, 0.0), RADIUS);
+    let mut sim = simulation(settings, walton_law(k1, 0.5, FRICTION), vec![floor()], &[start]);
+    let ratio_at = |sim: &screwdem::Simulation| {
+        let outputs: Vec<_> = sim.wall_outputs(0).collect();
+        assert_eq!(outputs.len(), 1, "one pellet on the floor");
+        let o = outputs[0].1;
+        assert!(
+            rel_err(o.normal_force, o.force.y) < 1e-12,
+            "normal force {} against F_y {}",
+            o.normal_force,
+            o.force.y
+        );
+        let tangential = o.force.x.hypot(o.force.z);
+        assert!(
+            rel_err(o.tangential_force, tangential) < 1e-9,
+            "friction {} against |F_xz| {tangential}",
+            o.tangential_force
+        );
+        assert!(rel_err(o.normal_force, m * g) < 0.02, "normal force {} against the weight {}", o.normal_force, m * g);
+        o.tangential_force / o.normal_force
+    };
+    let rolling_at = 2.0 * 0.1 / (7.0 * FRICTION * g);
+    let mut sliding = Vec::new();
+    while sim.time < 1.5 * rolling_at {
+        sim.step().unwrap();
+        if (0.2 * rolling_at..0.8 * rolling_at).contains(&sim.time) {
+            sliding.push(ratio_at(&sim));
+        }
+    }
+    assert!(sliding.len() > 100);
+    for r in &sliding {
+        assert!(rel_err(*r, FRICTION) < 1e-9, "sliding: |F_t|/N = {r}, μ = {FRICTION}");
+    }
+    let mut rolling = Vec::new();
+    while sim.time < 3.0 * rolling_at {
+        sim.step().unwrap();
+        rolling.push(ratio_at(&sim));
+    }
+    // Rolling, the tangential spring rocks the pellet about its contact, a slowly decaying
+    // oscillation of |F_t| between 0 and about μN/4.
+    let mean = rolling.iter().sum::<f64>() / rolling.len() as f64;
+    assert!(mean < 0.15 * FRICTION, "rolling: mean |F_t|/N = {mean}");
+}
