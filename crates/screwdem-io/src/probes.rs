@@ -55,13 +55,20 @@ const PATCH_DEPTH_D: f64 = 0.1;
 /// screw.
 pub const FRICTION_SECTION_S_D: [f64; 2] = [0.0, 4.0];
 
-/// Sums over the probe samples of the contact force magnitudes at one surface (N).
+/// Sums over the probe samples of the contact forces at one surface (N).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct FrictionSums {
     /// Σ N over the touching pellet–surface contacts.
     pub normal: f64,
-    /// Σ |F_t| over the same contacts.
+    /// Σ |F_t| over the same contacts (for a pellet touching two features of the surface at
+    /// once, the length of their sum).
     pub tangential: f64,
+    /// Σ −F_t·e along two directions e at each pellet: at the barrel the screw's sense of
+    /// turning and +z (the barrel holds back pellets that turn with the screw and move toward
+    /// the exit); at the screw the down-channel and the cross-channel directions
+    /// ([`ChannelFrame::directions`]; the screw holds back pellets that move down the channel
+    /// relative to it).
+    pub against: [f64; 2],
 }
 
 /// One tagged pellet.
@@ -258,14 +265,25 @@ impl<'a> ProbeGeometry<'a> {
         }
 
         let (z0, z1) = self.friction_range();
+        let turn = self.rate_z.signum();
         let walls = [self.barrel_wall, Some(self.screw_wall)];
-        for (sums, wall) in state.wall_friction.iter_mut().zip(walls) {
+        for (surface, (sums, wall)) in state.wall_friction.iter_mut().zip(walls).enumerate() {
             let Some(wall) = wall else { continue };
             for (slot, o) in sim.wall_outputs(wall) {
-                if (z0..=z1).contains(&p.position[slot].z) {
-                    sums.normal += o.normal_force;
-                    sums.tangential += o.tangential_force;
+                let x = p.position[slot];
+                if !(z0..=z1).contains(&x.z) {
+                    continue;
                 }
+                sums.normal += o.normal_force;
+                sums.tangential += o.friction.length();
+                let (first, second) = if surface == 0 {
+                    let r = x.truncate().length();
+                    (turn * DVec3::new(-x.y / r, x.x / r, 0.0), DVec3::Z)
+                } else {
+                    frame.directions(x)
+                };
+                sums.against[0] -= o.friction.dot(first);
+                sums.against[1] -= o.friction.dot(second);
             }
         }
 
@@ -498,9 +516,27 @@ pub struct WallFriction {
     /// which is measured over its whole length).
     pub section_s_d: Option<[f64; 2]>,
     /// At the barrel bore.
-    pub barrel: Option<f64>,
+    pub barrel: Option<SurfaceFriction>,
     /// At the screw (root, flanks and flight tips).
-    pub screw: Option<f64>,
+    pub screw: Option<SurfaceFriction>,
+}
+
+/// The friction mobilised at one surface.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct SurfaceFriction {
+    /// Σ|F_t| / ΣN.
+    pub mobilised: f64,
+    /// The part of it in the direction plug-flow theory puts the friction, over ΣN: at the
+    /// barrel the length of the summed friction against the turn and along the axis (the
+    /// direction of the pellets' slip on the barrel); at the screw its sum against the
+    /// down-channel motion.
+    pub effective: f64,
+    /// Direction of the summed friction (degrees): at the barrel atan(axial/circumferential),
+    /// the angle of the pellets' slip on the barrel, the solids conveying angle θ of plug-flow
+    /// theory; at the screw its angle from the up-channel direction toward the cross-channel one.
+    pub direction_deg: f64,
+    /// Mean over the samples of the total normal force on the surface in the section (N).
+    pub normal_force_n: f64,
 }
 
 fn centres(n: usize) -> Vec<f64> {
@@ -645,11 +681,20 @@ impl ProbeGeometry<'_> {
         }
 
         if state.samples > 0 {
-            let ratio = |f: &FrictionSums| (f.normal > 0.0).then(|| f.tangential / f.normal);
+            let samples = state.samples as f64;
+            let surface = |f: &FrictionSums, barrel: bool| {
+                let [a, b] = f.against;
+                (f.normal > 0.0).then(|| SurfaceFriction {
+                    mobilised: f.tangential / f.normal,
+                    effective: if barrel { a.hypot(b) } else { a } / f.normal,
+                    direction_deg: b.atan2(a).to_degrees(),
+                    normal_force_n: f.normal / samples,
+                })
+            };
             fig.wall_friction = Some(WallFriction {
                 section_s_d: self.info.periodic_leads.is_none().then_some(FRICTION_SECTION_S_D),
-                barrel: ratio(&state.wall_friction[0]),
-                screw: ratio(&state.wall_friction[1]),
+                barrel: surface(&state.wall_friction[0], true),
+                screw: surface(&state.wall_friction[1], false),
             });
         }
 

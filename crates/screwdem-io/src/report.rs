@@ -111,7 +111,7 @@ fn cell(v: &serde_json::Value) -> String {
 
 /// The summary table rows.
 fn summary_table(summary: &serde_json::Value) -> String {
-    let rows_of: [(&str, &serde_json::Value); 19] = [
+    let rows_of: [(&str, &serde_json::Value); 20] = [
         ("scenario", &summary["scenario"]),
         ("simulated time (s)", &summary["simulated_time_s"]),
         ("steps", &summary["steps"]),
@@ -123,9 +123,10 @@ fn summary_table(summary: &serde_json::Value) -> String {
         ("throughput (kg/h)", &summary["throughput"]["kg_per_h"]["mean"]),
         ("Darnell–Mol (kg/h)", &summary["throughput"]["darnell_mol_kg_per_h"]),
         ("solid-nut bound (kg/h)", &summary["throughput"]["solid_nut_kg_per_h"]),
-        ("friction mobilised at the barrel", &summary["wall_friction"]["barrel"]),
-        ("friction mobilised at the screw", &summary["wall_friction"]["screw"]),
+        ("friction mobilised at the barrel", &summary["wall_friction"]["barrel"]["mobilised"]),
+        ("friction mobilised at the screw", &summary["wall_friction"]["screw"]["mobilised"]),
         ("Darnell–Mol at the mobilised friction (kg/h)", &summary["throughput"]["darnell_mol_mobilised_kg_per_h"]),
+        ("Darnell–Mol at the effective friction (kg/h)", &summary["throughput"]["darnell_mol_effective_kg_per_h"]),
         ("throughput spectrum peak (Hz)", &summary["throughput"]["spectrum_peak_hz"]),
         ("drive torque (N·m)", &summary["screw"]["torque_n_m"]["mean"]),
         ("drive power (W)", &summary["screw"]["power_w"]["mean"]),

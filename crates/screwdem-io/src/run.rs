@@ -155,8 +155,11 @@ pub struct Throughput {
     /// The solid-nut bound ρ_b·N·L_s·A_channel at the same bulk density (kg/h).
     pub solid_nut_kg_per_h: Option<f64>,
     /// Darnell–Mol with the friction the pellets mobilise at the barrel and the screw
-    /// (`wall_friction`) in place of the contact laws' μ (kg/h).
+    /// (`wall_friction` `mobilised`) in place of the contact laws' μ (kg/h).
     pub darnell_mol_mobilised_kg_per_h: Option<f64>,
+    /// The same with only the part of the friction in plug-flow theory's directions
+    /// (`wall_friction` `effective`) (kg/h).
+    pub darnell_mol_effective_kg_per_h: Option<f64>,
     /// Net flow through each throughput plane over the same window (`throughput.csv`).
     pub planes: Vec<crate::probes::PlaneThroughput>,
 }
@@ -440,6 +443,7 @@ fn extruder_figures(
             darnell_mol_kg_per_h: plug.map(|p| p.throughput * 3600.0),
             solid_nut_kg_per_h: plug.map(|p| p.solid_nut * 3600.0),
             darnell_mol_mobilised_kg_per_h: None,
+            darnell_mol_effective_kg_per_h: None,
             planes: Vec::new(),
         }),
         warnings,
@@ -734,9 +738,11 @@ fn drive(
     figure_warnings.extend(probe_figures.warnings);
     if let Some(t) = throughput.as_mut() {
         t.planes = probe_figures.planes;
-        if let Some(crate::probes::WallFriction { barrel: Some(fb), screw: Some(fs), .. }) = probe_figures.wall_friction
+        if let Some(crate::probes::WallFriction { barrel: Some(b), screw: Some(s), .. }) = &probe_figures.wall_friction
         {
-            t.darnell_mol_mobilised_kg_per_h = plug_flow(scenario, fb, fs).map(|p| p.throughput * 3600.0);
+            let kg_per_h = |fb: f64, fs: f64| plug_flow(scenario, fb, fs).map(|p| p.throughput * 3600.0);
+            t.darnell_mol_mobilised_kg_per_h = kg_per_h(b.mobilised, s.mobilised);
+            t.darnell_mol_effective_kg_per_h = kg_per_h(b.effective, s.effective);
         }
     }
     let coordination = coordination_figures(scenario, &driver, 0.5 * sim.time);

@@ -223,7 +223,7 @@ pub fn wall_forces(
                 out.force += force;
                 out.torque += -lever * n.cross(f.tangential);
                 out.normal_force += f.normal;
-                out.tangential_force += f.tangential.length();
+                out.friction += f.tangential;
                 out.touching += 1;
                 if let (Some(h), Some(t_wall)) = (heat, wall.temperature)
                     && wall.geometry.heated(c.feature)

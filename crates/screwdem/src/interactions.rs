@@ -262,9 +262,9 @@ pub struct WallOutput {
     pub heat: f64,
     /// Sum of the normal force magnitudes N of the features touching (N).
     pub normal_force: f64,
-    /// Sum of the tangential (friction) force magnitudes |F_t| of the features touching (N):
-    /// with `normal_force`, the friction mobilised at the wall.
-    pub tangential_force: f64,
+    /// Sum of the tangential (friction) forces F_t on the particle of the features touching
+    /// (N): with `normal_force`, the friction mobilised at the wall, and its direction.
+    pub friction: DVec3,
     /// Number of features touching.
     pub touching: u8,
 }

@@ -233,8 +233,9 @@ pub(super) fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
          assumes a full, compacted channel and a rigid plug; a gravity-fed DEM channel is looser, so we expect to be \
          below it (Brüning & Schöppner, Polymers 14 (2022) 256). Plug theory and the paper (§3.3) predict a constant \
          specific throughput G/N. Plug flow also assumes that the plug slides on every surface with the full \
-         friction coefficient; the runs measure the friction the pellets actually mobilise at the barrel and at \
-         the screw (Σ|F_t|/ΣN over their contacts, 0–4 D), and the same prediction with those coefficients \
+         friction coefficient, along the pellets' slip on the barrel and against their down-channel motion on the \
+         screw; the runs measure the friction the pellets exert at the barrel and at the screw over 0–4 D (its \
+         magnitude Σ|F_t|/ΣN, and its part in those directions), and the same prediction with those coefficients \
          tells whether the difference lies in the friction balance.",
     );
     let mut plot = LinePlot::new("Specific throughput", "screw speed (rpm)", "G/N (kg/h per rpm)");
@@ -264,21 +265,26 @@ pub(super) fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
                     .tol("G < G_DM")
                     .verdict(Verdict::of(g < p)),
                 );
-                if let (Some(fb), Some(fs), Some(pm)) = (
-                    num(&v, "wall_friction.barrel"),
-                    num(&v, "wall_friction.screw"),
+                if let (Some(fb), Some(fs), Some(theta), Some(pm), Some(pe)) = (
+                    num(&v, "wall_friction.barrel.effective"),
+                    num(&v, "wall_friction.screw.effective"),
+                    num(&v, "wall_friction.barrel.direction_deg"),
                     num(&v, "throughput.darnell_mol_mobilised_kg_per_h"),
+                    num(&v, "throughput.darnell_mol_effective_kg_per_h"),
                 ) {
                     s.rows.push(
                         Row::new(
-                            format!("{exit} {rpm} rpm: G against Darnell–Mol at the mobilised friction"),
-                            format!("{pm:.1} kg/h (f_b = {fb:.3}, f_s = {fs:.3} mobilised at 0–4 D)"),
-                            "Darnell & Mol 1956 with Σ|F_t|/ΣN at each surface",
+                            format!("{exit} {rpm} rpm: G against Darnell–Mol at the measured friction"),
+                            format!(
+                                "{pe:.1} kg/h (effective f_b = {fb:.3}, f_s = {fs:.3} at 0–4 D; {pm:.1} kg/h at the \
+                                 mobilised magnitudes); slip angle on the barrel {theta:.1}°"
+                            ),
+                            "Darnell & Mol 1956 with the friction the pellets exert",
                         )
                         .ours(format!("{g:.1} kg/h"))
-                        .diff(pct(g, pm))
+                        .diff(pct(g, pe))
                         .tol("± 20 %")
-                        .verdict(Verdict::of((g / pm - 1.0).abs() <= 0.2)),
+                        .verdict(Verdict::of((g / pe - 1.0).abs() <= 0.2)),
                     );
                 }
             } else {

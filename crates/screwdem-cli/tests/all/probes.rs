@@ -175,11 +175,19 @@ fn short_extruder_run_reports_every_probe() {
     let friction = &summary["wall_friction"];
     assert!(friction["section_s_d"].is_null(), "a periodic section is measured over its length");
     for (surface, mu) in [("barrel", 0.28), ("screw", 0.25)] {
-        let r = friction[surface].as_f64().unwrap_or_else(|| panic!("{surface}: {friction}"));
+        let r = friction[surface]["mobilised"].as_f64().unwrap_or_else(|| panic!("{surface}: {friction}"));
+        assert!(friction[surface]["normal_force_n"].as_f64().is_some_and(|n| n > 0.0), "{surface}: {friction}");
+        // The part in one direction is at most the whole.
+        let effective = friction[surface]["effective"].as_f64().unwrap();
+        assert!(effective.abs() <= r * (1.0 + 1e-12), "{surface}: effective {effective}, mobilised {r}");
         assert!(r > 0.01 && r <= mu * (1.0 + 1e-12), "{surface}: mobilised friction {r}, μ = {mu}");
     }
     let mobilised = summary["throughput"]["darnell_mol_mobilised_kg_per_h"].as_f64().expect("Darnell–Mol at it");
     assert!(mobilised > 0.0 && mobilised.is_finite());
+    assert!(
+        summary["throughput"]["darnell_mol_effective_kg_per_h"].is_f64()
+            || friction["screw"]["effective"].as_f64() < Some(0.0)
+    );
     for file in ["velocity.csv", "pressure.csv", "temperature.csv", "fill_degree.csv"] {
         assert!(out.join("profiles").join(file).is_file(), "{file}");
     }

@@ -201,7 +201,7 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
 
 /// A pellet sliding on the floor under gravity (Walton–Braun + Walton, μ = 0.3): the wall output
 /// reports its normal force (the weight, and the normal component of the contact force) and its
-/// friction force (the tangential component); while it slides the ratio is μ, once friction has
+/// friction force (the tangential component, against the slide); while it slides the ratio is μ, once friction has
 /// spun it up to rolling (v = 5/7·v₀ after t = 2v₀/(7μg)) it is a small fraction of μ.
 #[test]
 fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
@@ -224,14 +224,14 @@ fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
             o.normal_force,
             o.force.y
         );
-        let tangential = o.force.x.hypot(o.force.z);
+        let tangential = DVec3::new(o.force.x, 0.0, o.force.z);
         assert!(
-            rel_err(o.tangential_force, tangential) < 1e-9,
-            "friction {} against |F_xz| {tangential}",
-            o.tangential_force
+            (o.friction - tangential).length() <= 1e-9 * tangential.length(),
+            "friction {} against F_xz {tangential}",
+            o.friction
         );
         assert!(rel_err(o.normal_force, m * g) < 0.02, "normal force {} against the weight {}", o.normal_force, m * g);
-        o.tangential_force / o.normal_force
+        o.friction.length() / o.normal_force
     };
     let rolling_at = 2.0 * 0.1 / (7.0 * FRICTION * g);
     let mut sliding = Vec::new();
@@ -239,6 +239,9 @@ fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
         sim.step().unwrap();
         if (0.2 * rolling_at..0.8 * rolling_at).contains(&sim.time) {
             sliding.push(ratio_at(&sim));
+            // The friction opposes the slide along +x.
+            let friction = sim.wall_outputs(0).next().unwrap().1.friction;
+            assert!(friction.x < 0.0 && friction.z.abs() < 1e-9 * friction.x.abs(), "friction {friction}");
         }
     }
     assert!(sliding.len() > 100);
