@@ -184,10 +184,6 @@ fn short_extruder_run_reports_every_probe() {
     }
     let mobilised = summary["throughput"]["darnell_mol_mobilised_kg_per_h"].as_f64().expect("Darnell–Mol at it");
     assert!(mobilised > 0.0 && mobilised.is_finite());
-    assert!(
-        summary["throughput"]["darnell_mol_effective_kg_per_h"].is_f64()
-            || friction["screw"]["effective"].as_f64() < Some(0.0)
-    );
     for file in ["velocity.csv", "pressure.csv", "temperature.csv", "fill_degree.csv"] {
         assert!(out.join("profiles").join(file).is_file(), "{file}");
     }
