@@ -13,10 +13,11 @@
 //! - fill degree: the pellet volume inside the barrel bore per axial bin over the bin's channel
 //!   volume (the channel cross-section times the bin length);
 //! - feed-throat map: mean (v_z, v_y) of pellets near the mid-plane x = 0 in square bins;
-//! - mobilised wall friction: the sums of the normal and friction force magnitudes of the
-//!   pellets touching the barrel bore and the screw in the conveying section
-//!   ([`FRICTION_SECTION_S_D`]), whose ratio is the friction coefficient the plug actually
-//!   mobilises at that surface (the Darnell–Mol balance assumes the full μ everywhere).
+//! - wall friction: for the pellets touching the barrel bore and the screw in the conveying
+//!   section ([`FRICTION_SECTION_S_D`]), the sums of their normal forces, friction magnitudes
+//!   and friction components along the directions plug-flow theory assumes ([`FrictionSums`]):
+//!   the friction coefficient the bed actually mobilises at each surface, and where it points
+//!   (the Darnell–Mol balance assumes the full μ, in those directions).
 //!
 //! Every stats row adds the cumulative mass that has crossed each throughput plane: the mass now
 //! downstream of the plane plus the mass discharged, less the mass downstream at the start (net

@@ -201,8 +201,9 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
 
 /// A pellet sliding on the floor under gravity (Walton–Braun + Walton, μ = 0.3): the wall output
 /// reports its normal force (the weight, and the normal component of the contact force) and its
-/// friction force (the tangential component, against the slide); while it slides the ratio is μ, once friction has
-/// spun it up to rolling (v = 5/7·v₀ after t = 2v₀/(7μg)) it is a small fraction of μ.
+/// friction force (the tangential component, against the slide); while it slides the ratio is
+/// μ, once friction has spun it up to rolling (v = 5/7·v₀ after t = 2v₀/(7μg)) it is a small
+/// fraction of μ.
 #[test]
 fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
     let k1 = 375.0;
