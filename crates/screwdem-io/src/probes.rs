@@ -17,7 +17,11 @@
 //!   section ([`FRICTION_SECTION_S_D`]), the sums of their normal forces, friction magnitudes
 //!   and friction components along the directions plug-flow theory assumes ([`FrictionSums`]):
 //!   the friction coefficient the bed actually mobilises at each surface, and where it points
-//!   (the Darnell–Mol balance assumes the full μ, in those directions).
+//!   (the Darnell–Mol balance assumes the full μ, in those directions);
+//! - depth profile: over the same section, the pellets in the channel binned by their depth y*
+//!   ([`DEPTH_BINS`] bins from root to flight tip), their lab-frame circumferential and axial
+//!   speeds and their angular speed about the axis (a rigid plug, as plug-flow theory has it,
+//!   turns at one rate at every depth).
 //!
 //! Every stats row adds the cumulative mass that has crossed each throughput plane: the mass now
 //! downstream of the plane plus the mass discharged, less the mass downstream at the start (net
@@ -55,6 +59,9 @@ const PATCH_DEPTH_D: f64 = 0.1;
 /// summed: from the opening to just before the exit region; the whole section of a periodic
 /// screw.
 pub const FRICTION_SECTION_S_D: [f64; 2] = [0.0, 4.0];
+
+/// Depth bins of the depth profile, of equal width in y* from the root (0) to the flight tip (1).
+pub const DEPTH_BINS: usize = 5;
 
 /// Sums over the probe samples of the contact forces at one surface (N).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -98,6 +105,9 @@ pub struct ProbeState {
     pub throat: Vec<[Moments; 2]>,
     /// Mobilised friction at the barrel bore and at the screw, in the conveying section.
     pub wall_friction: [FrictionSums; 2],
+    /// Per y* bin, in the conveying section, lab frame: circumferential speed in the screw's
+    /// sense of turning (m/s), axial speed (m/s), angular speed about the axis (rad/s).
+    pub depth: Vec<[Moments; 3]>,
     /// Probe samples taken in the averaging window.
     pub samples: u64,
     /// Tagged pellets, sorted by id; empty until the injection.
@@ -189,6 +199,7 @@ impl<'a> ProbeGeometry<'a> {
             temperature: vec![Moments::default(); spec.temperature.x_bins * spec.temperature.y_bins],
             fill: vec![Moments::default(); self.fill_bins()],
             throat: vec![[Moments::default(); 2]; self.throat_bins().map_or(0, |(a, b)| a * b)],
+            depth: vec![[Moments::default(); 3]; DEPTH_BINS],
             throughput: CsvTable::new(&header),
             initial_downstream: self.downstream_masses(sim),
             ..Default::default()
@@ -218,7 +229,8 @@ impl<'a> ProbeGeometry<'a> {
         state.throughput.push(row);
     }
 
-    /// Takes one probe sample (velocity, pressure, temperature, fill, throat map).
+    /// Takes one probe sample (velocity, pressure, temperature, fill, throat map, wall friction,
+    /// depth profile).
     pub fn sample(&self, sim: &Simulation, state: &mut ProbeState) {
         let frame = self.frame(sim.time);
         let p = &sim.particles;
@@ -285,6 +297,20 @@ impl<'a> ProbeGeometry<'a> {
                 };
                 sums.against[0] -= o.friction.dot(first);
                 sums.against[1] -= o.friction.dot(second);
+            }
+        }
+        for k in 0..p.len() {
+            let x = p.position[k];
+            let r = x.truncate().length();
+            if !(z0..=z1).contains(&x.z) || r >= rb {
+                continue;
+            }
+            let Some(c) = frame.locate(x, p.velocity[k]) else { continue };
+            let v = p.velocity[k];
+            let circumferential = turn * (x.x * v.y - x.y * v.x) / r;
+            let acc = &mut state.depth[bin(c.y_star.clamp(0.0, 1.0), DEPTH_BINS)];
+            for (m, value) in acc.iter_mut().zip([circumferential, v.z, circumferential / r]) {
+                m.add(value);
             }
         }
 
@@ -499,6 +525,7 @@ pub struct PlaneThroughput {
 #[derive(Clone, Debug, Default)]
 pub struct ProbeFigures {
     pub wall_friction: Option<WallFriction>,
+    pub depth_profile: Option<DepthProfile>,
     pub velocity: Option<VelocityFigures>,
     pub pressure_kpa: Option<Vec<PressureProfile>>,
     pub temperature_c: Option<TemperatureField>,
@@ -538,6 +565,34 @@ pub struct SurfaceFriction {
     pub direction_deg: f64,
     /// Mean over the samples of the total normal force on the surface in the section (N).
     pub normal_force_n: f64,
+}
+
+/// `summary.json` `depth_profile`: how the pellets of the conveying section move at each depth
+/// of the channel, in the lab frame, over the averaging window. Plug-flow theory treats the
+/// channel's contents as a rigid plug: one angular speed at every depth, so a circumferential
+/// speed growing with the radius.
+#[derive(Clone, Debug, Serialize)]
+pub struct DepthProfile {
+    /// The section [s0, s1] (s/D; `null` for a periodic screw: its whole length).
+    pub section_s_d: Option<[f64; 2]>,
+    /// Bin centres y* from the root (0) to the flight tip (1).
+    pub y_bins: Vec<f64>,
+    /// Circumferential speed v_θ in the screw's sense of turning (m/s).
+    pub circumferential_m_per_s: Profile,
+    /// Axial speed v_z toward the exit (m/s).
+    pub axial_m_per_s: Profile,
+    /// Angular speed about the axis v_θ/r (rad/s); the screw turns at `screw_rate_rad_per_s`.
+    pub angular_speed_rad_per_s: Profile,
+    /// Direction of the mean motion, atan(mean v_z / mean v_θ) (degrees from the
+    /// circumferential direction).
+    pub angle_deg: Vec<Option<f64>>,
+    /// Pellet samples per bin.
+    pub samples: Vec<u64>,
+    /// |ω| of the screw (rad/s).
+    pub screw_rate_rad_per_s: f64,
+    /// Mean angular speed of the outermost bin with samples over that of the innermost: 1 for a
+    /// rigid plug, below 1 where the bed shears circumferentially, lagging at the barrel.
+    pub barrel_to_root_angular_speed: Option<f64>,
 }
 
 fn centres(n: usize) -> Vec<f64> {
@@ -699,10 +754,61 @@ impl ProbeGeometry<'_> {
             });
         }
 
+        if state.depth.iter().any(|b| b[0].count > 0) {
+            fig.depth_profile = Some(self.depth_profile(&dir, state)?);
+        }
+
         self.rtd_figures(&dir, state, &mut fig)?;
         self.plane_throughputs(state, end, &mut fig);
         state.throughput.write(&out.join("throughput.csv"))?;
         Ok(fig)
+    }
+
+    /// The depth profile and its file `profiles/depth.csv`.
+    fn depth_profile(&self, dir: &Path, state: &ProbeState) -> std::io::Result<DepthProfile> {
+        let y_bins = centres(DEPTH_BINS);
+        let mut table = CsvTable::new(&[
+            "y_star",
+            "circumferential_mean_m_s",
+            "circumferential_std_m_s",
+            "axial_mean_m_s",
+            "axial_std_m_s",
+            "angular_speed_mean_rad_s",
+            "angular_speed_std_rad_s",
+            "samples",
+        ]);
+        for (y, b) in y_bins.iter().zip(&state.depth).filter(|(_, b)| b[0].count > 0) {
+            let mut row = vec![*y];
+            for m in b {
+                row.extend([m.mean, m.std().unwrap_or(0.0)]);
+            }
+            row.push(b[0].count as f64);
+            table.push(row);
+        }
+        table.write(&dir.join("depth.csv"))?;
+        let column = |c: usize| Profile::of(state.depth.iter().map(|b| &b[c]));
+        let occupied: Vec<&[Moments; 3]> = state.depth.iter().filter(|b| b[0].count > 0).collect();
+        let ratio = match (occupied.first(), occupied.last()) {
+            (Some(root), Some(barrel)) if occupied.len() >= 2 && root[2].mean != 0.0 => {
+                Some(barrel[2].mean / root[2].mean)
+            }
+            _ => None,
+        };
+        Ok(DepthProfile {
+            section_s_d: self.info.periodic_leads.is_none().then_some(FRICTION_SECTION_S_D),
+            y_bins,
+            circumferential_m_per_s: column(0),
+            axial_m_per_s: column(1),
+            angular_speed_rad_per_s: column(2),
+            angle_deg: state
+                .depth
+                .iter()
+                .map(|b| (b[0].count > 0).then(|| b[1].mean.atan2(b[0].mean).to_degrees()))
+                .collect(),
+            samples: state.depth.iter().map(|b| b[0].count).collect(),
+            screw_rate_rad_per_s: self.rate_z.abs(),
+            barrel_to_root_angular_speed: ratio,
+        })
     }
 
     fn rtd_figures(&self, dir: &Path, state: &ProbeState, fig: &mut ProbeFigures) -> std::io::Result<()> {

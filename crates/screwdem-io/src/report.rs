@@ -111,7 +111,7 @@ fn cell(v: &serde_json::Value) -> String {
 
 /// The summary table rows.
 fn summary_table(summary: &serde_json::Value) -> String {
-    let rows_of: [(&str, &serde_json::Value); 20] = [
+    let rows_of: [(&str, &serde_json::Value); 21] = [
         ("scenario", &summary["scenario"]),
         ("simulated time (s)", &summary["simulated_time_s"]),
         ("steps", &summary["steps"]),
@@ -127,6 +127,7 @@ fn summary_table(summary: &serde_json::Value) -> String {
         ("friction mobilised at the screw", &summary["wall_friction"]["screw"]["mobilised"]),
         ("Darnell–Mol at the mobilised friction (kg/h)", &summary["throughput"]["darnell_mol_mobilised_kg_per_h"]),
         ("Darnell–Mol at the effective friction (kg/h)", &summary["throughput"]["darnell_mol_effective_kg_per_h"]),
+        ("bed angular speed, barrel / root (rigid plug: 1)", &summary["depth_profile"]["barrel_to_root_angular_speed"]),
         ("throughput spectrum peak (Hz)", &summary["throughput"]["spectrum_peak_hz"]),
         ("drive torque (N·m)", &summary["screw"]["torque_n_m"]["mean"]),
         ("drive power (W)", &summary["screw"]["power_w"]["mean"]),

@@ -120,6 +120,8 @@ pub struct Summary {
     pub fill_degree: Option<crate::probes::FillDegree>,
     /// Friction mobilised at the barrel and the screw in the conveying section.
     pub wall_friction: Option<crate::probes::WallFriction>,
+    /// Lab-frame speeds by channel depth in the conveying section.
+    pub depth_profile: Option<crate::probes::DepthProfile>,
     /// Resident memory of the process (bytes; `null` where the system does not report it).
     pub memory: crate::memory::Memory,
 }
@@ -797,6 +799,7 @@ fn drive(
         rtd: probe_figures.rtd,
         fill_degree: probe_figures.fill_degree,
         wall_friction: probe_figures.wall_friction,
+        depth_profile: probe_figures.depth_profile,
         memory: crate::memory::Memory {
             resident_bytes_after_loop: resident_after_loop,
             peak_resident_bytes: crate::memory::status_bytes("VmHWM"),

@@ -571,6 +571,13 @@ fn nums(v: &Value, path: &str) -> Vec<Option<f64>> {
     at(v, path).and_then(Value::as_array).map(|a| a.iter().map(Value::as_f64).collect()).unwrap_or_default()
 }
 
+/// The first and the last of the numbers present in `values`, when there are two or more.
+fn first_last(values: &[Option<f64>]) -> Option<(f64, f64)> {
+    let mut present = values.iter().flatten();
+    let first = *present.next()?;
+    present.last().map(|&last| (first, last))
+}
+
 fn column(header: &[String], name: &str) -> Result<usize, String> {
     header.iter().position(|h| h == name).ok_or_else(|| format!("no column `{name}`"))
 }

@@ -287,6 +287,26 @@ pub(super) fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
                         .verdict(Verdict::of((g / pe - 1.0).abs() <= 0.2)),
                     );
                 }
+                if let (Some(ratio), Some(angles), Some(rates)) = (
+                    num(&v, "depth_profile.barrel_to_root_angular_speed"),
+                    first_last(&nums(&v, "depth_profile.angle_deg")),
+                    first_last(&nums(&v, "depth_profile.angular_speed_rad_per_s.mean")),
+                ) {
+                    s.rows.push(
+                        Row::new(
+                            format!("{exit} {rpm} rpm: the bed's angular speed, barrel over root (0–4 D)"),
+                            "1 (a rigid plug turns at one rate)",
+                            "the plug-flow assumption of Darnell & Mol 1956",
+                        )
+                        .ours(format!(
+                            "{ratio:.2} ({:.2} → {:.2} rad/s root → barrel; moving at {:.0}° → {:.0}° from the \
+                             circumferential)",
+                            rates.0, rates.1, angles.0, angles.1
+                        ))
+                        .diff(format!("{:+.0} %", 100.0 * (ratio - 1.0)))
+                        .verdict(Verdict::Info),
+                    );
+                }
             } else {
                 s.rows.push(
                     Row::new(format!("{exit} {rpm} rpm: G"), "below Darnell–Mol", "Darnell & Mol 1956")

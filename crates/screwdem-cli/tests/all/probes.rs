@@ -91,6 +91,80 @@ fn mixing_cup_bins_average_a_prescribed_velocity_field() {
     }
 }
 
+/// The depth profile on a prescribed sheared field, v = w(r) ẑ × x + U ẑ with the angular
+/// speed w(r) = w₀·(1 − 2(r − R_s)/D): the circumferential speed in the screw's sense of turning
+/// is s·w(r)·r (s = sign of the screw's rate), the axial speed U, the angular speed s·w(r). Each
+/// y* bin must hold the mean of these over the pellets in the channel whose depth
+/// y* = (r − R_s)/(R_f − R_s) falls in it, and the barrel-to-root ratio the outermost bin's
+/// mean angular speed over the innermost's.
+#[test]
+fn depth_bins_average_a_prescribed_velocity_field() {
+    let scenario = Scenario::parse("screw-section", &preset("screw-section")).unwrap();
+    let mut sim = scenario.build().unwrap();
+    let probes = ProbeGeometry::new(&scenario).expect("an extruder scenario has probes");
+    let info = scenario.extruder.as_ref().unwrap();
+    let omega = -info.screw_rpm * std::f64::consts::TAU / 60.0;
+    let (c, rb) = (info.lead / std::f64::consts::TAU, 0.5 * info.barrel_diameter);
+    let root = rb - info.channel_depth;
+    let (w0, u) = (0.4 * omega, 0.03);
+    let w = |r: f64| w0 * (1.0 - 2.0 * (r - root) / info.barrel_diameter);
+    for k in 0..sim.particles.len() {
+        let x = sim.particles.position[k];
+        sim.particles.velocity[k] = w(x.truncate().length()) * DVec3::new(-x.y, x.x, 0.0) + u * DVec3::Z;
+    }
+    let mut state: ProbeState = probes.initial_state(&sim);
+    probes.sample(&sim, &mut state);
+
+    // Oracle: bins by depth from the radius, pellets over a flight left out (as the mixing cup).
+    let bins = screwdem_io::probes::DEPTH_BINS;
+    let (b, pitch) = (info.axial_flight_width, info.lead / info.starts as f64);
+    let sign = omega.signum();
+    let mut expected = vec![[0.0f64; 3]; bins];
+    let mut counts = vec![0usize; bins];
+    for x in &sim.particles.position {
+        let r = x.truncate().length();
+        let from_advancing = (x.z - c * x.y.atan2(x.x) - 0.5 * b).rem_euclid(pitch);
+        if r >= rb || from_advancing > pitch - b {
+            continue;
+        }
+        let y_star = (r - root) / info.channel_depth;
+        let bin = ((y_star.clamp(0.0, 1.0) * bins as f64) as usize).min(bins - 1);
+        for (e, v) in expected[bin].iter_mut().zip([sign * w(r) * r, u, sign * w(r)]) {
+            *e += v;
+        }
+        counts[bin] += 1;
+    }
+    let occupied: Vec<usize> = (0..bins).filter(|&k| counts[k] > 0).collect();
+    assert!(occupied.len() >= 4, "the pellets span the depth: {counts:?}");
+    for k in 0..bins {
+        assert_eq!(state.depth[k][0].count as usize, counts[k], "bin {k}");
+        for (component, (sum, got)) in expected[k].iter().zip(&state.depth[k]).enumerate() {
+            if counts[k] > 0 {
+                let want = sum / counts[k] as f64;
+                assert!(
+                    (got.mean - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "bin {k} component {component}: {} vs {want}",
+                    got.mean
+                );
+            }
+        }
+    }
+
+    let dir = scratch("depth");
+    let figures = probes.finish(&dir, &state, 0.0).unwrap();
+    let profile = figures.depth_profile.expect("a depth profile");
+    let (inner, outer) = (occupied[0], occupied[occupied.len() - 1]);
+    let want = (expected[outer][2] / counts[outer] as f64) / (expected[inner][2] / counts[inner] as f64);
+    let ratio = profile.barrel_to_root_angular_speed.unwrap();
+    assert!((ratio - want).abs() < 1e-12 && ratio < 0.9, "ratio {ratio} vs {want}");
+    // The field's pellets move at atan(U / (w·r)) from the circumferential direction.
+    let angle = profile.angle_deg[inner].unwrap();
+    let mean = |k: usize, c: usize| expected[k][c] / counts[k] as f64;
+    assert!((angle - mean(inner, 1).atan2(mean(inner, 0)).to_degrees()).abs() < 1e-9, "angle {angle}");
+    assert!(dir.join("profiles/depth.csv").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A square layer of resting pellets on a floor: a transducer patch in the floor reads the
 /// weight of the pellets whose centres it covers over its area, to 0.1 %, through the wall
 /// forces the simulation reports (not a synthetic input).
@@ -184,7 +258,14 @@ fn short_extruder_run_reports_every_probe() {
     }
     let mobilised = summary["throughput"]["darnell_mol_mobilised_kg_per_h"].as_f64().expect("Darnell–Mol at it");
     assert!(mobilised > 0.0 && mobilised.is_finite());
-    for file in ["velocity.csv", "pressure.csv", "temperature.csv", "fill_degree.csv"] {
+    // The bed turns with the screw (the section's barrel holds it back, so more slowly).
+    let depth = &summary["depth_profile"];
+    let rate = depth["screw_rate_rad_per_s"].as_f64().unwrap();
+    for w in depth["angular_speed_rad_per_s"]["mean"].as_array().unwrap().iter().filter_map(|w| w.as_f64()) {
+        assert!(w > 0.0 && w < 1.1 * rate, "angular speed {w} rad/s, screw {rate} rad/s: {depth}");
+    }
+    assert!(depth["barrel_to_root_angular_speed"].is_f64(), "{depth}");
+    for file in ["velocity.csv", "pressure.csv", "temperature.csv", "fill_degree.csv", "depth.csv"] {
         assert!(out.join("profiles").join(file).is_file(), "{file}");
     }
     assert!(out.join("snapshots/index.csv").is_file());
@@ -234,7 +315,16 @@ fn probes_resume_bit_for_bit() {
         serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
     };
     let (a, b) = (summary(&whole), summary(&halves));
-    for key in ["velocity", "pressure_kpa", "temperature_c", "rtd", "fill_degree", "wall_friction", "throughput"] {
+    for key in [
+        "velocity",
+        "pressure_kpa",
+        "temperature_c",
+        "rtd",
+        "fill_degree",
+        "wall_friction",
+        "depth_profile",
+        "throughput",
+    ] {
         assert_eq!(a[key], b[key], "summary `{key}` differs after resuming");
     }
     let tracers = a["rtd"].as_array().expect("tracers were tagged")[0]["tracers"].as_u64().unwrap();

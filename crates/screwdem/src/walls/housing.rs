@@ -179,6 +179,10 @@ pub struct Housing {
     rim_height: f64,
     /// Angle of the rim lines from +x, θ_w = atan2(y_w, w).
     rim_angle: f64,
+    /// Outward spread of the hopper walls per metre of height, tan(hopper angle).
+    hopper_slope: f64,
+    /// Outward lean of the throat's +x side wall per metre of height, tan(undercut angle).
+    undercut_slope: f64,
     pieces: Vec<(u32, Piece)>,
 }
 
@@ -281,7 +285,15 @@ impl Housing {
                 ),
             ));
         }
-        Ok(Self { dims, half_width: w, rim_height, rim_angle: rim_height.atan2(w), pieces })
+        Ok(Self {
+            dims,
+            half_width: w,
+            rim_height,
+            rim_angle: rim_height.atan2(w),
+            hopper_slope: d.hopper_angle.tan(),
+            undercut_slope: d.undercut_angle.tan(),
+            pieces,
+        })
     }
 
     /// The dimensions.
@@ -310,7 +322,7 @@ impl Housing {
         let in_barrel = p.x * p.x + p.y * p.y <= d.barrel_radius * d.barrel_radius && p.z <= d.end;
         let in_throat = p.x >= -w && p.x <= self.plus_x_wall(p.y) && p.y >= 0.0 && p.y <= d.throat_top && p.z <= half_l;
         let in_hopper = p.y >= d.throat_top && {
-            let spread = (p.y.min(d.hopper_top) - d.throat_top) * d.hopper_angle.tan();
+            let spread = (p.y.min(d.hopper_top) - d.throat_top) * self.hopper_slope;
             p.x >= -w - spread && p.x <= self.plus_x_wall(d.throat_top) + spread && p.z <= half_l + spread
         };
         in_barrel || in_throat || in_hopper
@@ -318,7 +330,7 @@ impl Housing {
 
     /// x of the throat's +x side wall at height y (m).
     pub fn plus_x_wall(&self, y: f64) -> f64 {
-        self.half_width + (y - self.rim_height).max(0.0) * self.dims.undercut_angle.tan()
+        self.half_width + (y - self.rim_height).max(0.0) * self.undercut_slope
     }
 
     /// The barrel piece: face contact, or boundary contact on the rim of the opening.
@@ -398,7 +410,7 @@ impl WallGeometry for Housing {
         add(BARREL, self.barrel(p));
         // Throat and hopper pieces only matter near or above the opening.
         let near_opening = p.y > self.rim_height - reach
-            && p.z < 0.5 * d.opening_length + reach + (p.y - d.throat_top).max(0.0) * d.hopper_angle.tan();
+            && p.z < 0.5 * d.opening_length + reach + (p.y - d.throat_top).max(0.0) * self.hopper_slope;
         if near_opening {
             add(END_WALL, self.end_wall(p, reach));
             for (feature, piece) in &self.pieces {
