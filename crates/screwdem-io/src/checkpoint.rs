@@ -1,7 +1,7 @@
 //! Checkpoints: the whole state of a run, written atomically with a checksum; the last two are
 //! kept, and a corrupt or truncated one falls back to the previous.
 //!
-//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT8` (format 8), the payload length (u64), the
+//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT9` (format 9), the payload length (u64), the
 //! payload's CRC-32 (u32), then the payload: a [`Checkpoint`] in postcard encoding.
 
 use crate::output::{CsvTable, write_atomic};
@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Magic bytes; the last one is the format number, raised whenever the payload's layout changes.
-const MAGIC: &[u8; 12] = b"SCRWDEMCKPT8";
+const MAGIC: &[u8; 12] = b"SCRWDEMCKPT9";
 /// How many checkpoints are kept.
 pub const KEEP: usize = 2;
 /// Folder of the checkpoints inside a run's output folder.

@@ -97,6 +97,8 @@ pub struct ProbeState {
     pub velocity: Vec<[Moments; 4]>,
     /// Per transducer plane, per x* bin (kPa).
     pub pressure: Vec<Vec<Moments>>,
+    /// The same for each compared face diameter (`pressure.compare_diameters`), face-major.
+    pub pressure_faces: Vec<Vec<Vec<Moments>>>,
     /// x-major grid of (x*, y*) bins (°C).
     pub temperature: Vec<Moments>,
     /// Per axial bin, the fill fraction of each sample.
@@ -196,6 +198,10 @@ impl<'a> ProbeGeometry<'a> {
         let mut state = ProbeState {
             velocity: vec![[Moments::default(); 4]; spec.velocity.x_bins],
             pressure: vec![vec![Moments::default(); spec.pressure.bins]; spec.pressure.planes_s_d.len()],
+            pressure_faces: vec![
+                vec![vec![Moments::default(); spec.pressure.bins]; spec.pressure.planes_s_d.len()];
+                spec.pressure.compare_diameters.len()
+            ],
             temperature: vec![Moments::default(); spec.temperature.x_bins * spec.temperature.y_bins],
             fill: vec![Moments::default(); self.fill_bins()],
             throat: vec![[Moments::default(); 2]; self.throat_bins().map_or(0, |(a, b)| a * b)],
@@ -265,15 +271,22 @@ impl<'a> ProbeGeometry<'a> {
         if let Some(wall) = self.barrel_wall {
             let loads: Vec<(DVec3, DVec3)> =
                 sim.wall_forces_on_particles(wall).map(|(s, f)| (p.position[s], f)).collect();
-            let radius = 0.5 * spec.pressure.diameter;
-            for (k, &s) in spec.pressure.planes_s_d.iter().enumerate() {
-                let centre = DVec3::new(0.0, rb, self.z_of(s));
-                let Some(x_star) = frame.cross_channel(centre) else { continue };
-                // Pellets touching the barrel top have centres a pellet radius below it.
-                let patch =
-                    Patch { centre, normal: DVec3::Y, radius, depth: PATCH_DEPTH_D * self.info.barrel_diameter };
-                let kpa = patch.pressure(loads.iter().copied()) / 1e3;
-                state.pressure[k][bin(x_star, spec.pressure.bins)].add(kpa);
+            let faces = std::iter::once((spec.pressure.diameter, &mut state.pressure))
+                .chain(spec.pressure.compare_diameters.iter().copied().zip(state.pressure_faces.iter_mut()));
+            for (diameter, planes) in faces {
+                for (k, &s) in spec.pressure.planes_s_d.iter().enumerate() {
+                    let centre = DVec3::new(0.0, rb, self.z_of(s));
+                    let Some(x_star) = frame.cross_channel(centre) else { continue };
+                    // Pellets touching the barrel top have centres a pellet radius below it.
+                    let patch = Patch {
+                        centre,
+                        normal: DVec3::Y,
+                        radius: 0.5 * diameter,
+                        depth: PATCH_DEPTH_D * self.info.barrel_diameter,
+                    };
+                    let kpa = patch.pressure(loads.iter().copied()) / 1e3;
+                    planes[k][bin(x_star, spec.pressure.bins)].add(kpa);
+                }
             }
         }
 
@@ -476,6 +489,14 @@ pub struct PressureProfile {
     pub samples: Vec<u64>,
 }
 
+/// One entry of `summary.json` `pressure_faces_kpa`: the transducers with another face diameter,
+/// at the same planes and bins as `pressure_kpa`.
+#[derive(Clone, Debug, Serialize)]
+pub struct FaceProfiles {
+    pub diameter_m: f64,
+    pub planes: Vec<PressureProfile>,
+}
+
 /// `summary.json` `temperature_c`.
 #[derive(Clone, Debug, Serialize)]
 pub struct TemperatureField {
@@ -528,6 +549,7 @@ pub struct ProbeFigures {
     pub depth_profile: Option<DepthProfile>,
     pub velocity: Option<VelocityFigures>,
     pub pressure_kpa: Option<Vec<PressureProfile>>,
+    pub pressure_faces_kpa: Option<Vec<FaceProfiles>>,
     pub temperature_c: Option<TemperatureField>,
     pub rtd: Option<Vec<RtdFigure>>,
     pub fill_degree: Option<FillDegree>,
@@ -657,26 +679,38 @@ impl ProbeGeometry<'_> {
         }
 
         let px = centres(spec.pressure.bins);
-        let mut table = CsvTable::new(&["plane_s_d", "x_star", "mean_kpa", "std_kpa", "samples"]);
-        let mut profiles = Vec::new();
-        for (&s, bins) in spec.pressure.planes_s_d.iter().zip(&state.pressure) {
-            for (x, m) in px.iter().zip(bins).filter(|(_, m)| m.count > 0) {
-                table.push(vec![s, *x, m.mean, m.std().unwrap_or(0.0), m.count as f64]);
+        let mut table = CsvTable::new(&["diameter_m", "plane_s_d", "x_star", "mean_kpa", "std_kpa", "samples"]);
+        let mut profiles_of = |diameter: f64, planes: &[Vec<Moments>]| -> Vec<PressureProfile> {
+            let mut profiles = Vec::new();
+            for (&s, bins) in spec.pressure.planes_s_d.iter().zip(planes) {
+                for (x, m) in px.iter().zip(bins).filter(|(_, m)| m.count > 0) {
+                    table.push(vec![diameter, s, *x, m.mean, m.std().unwrap_or(0.0), m.count as f64]);
+                }
+                let p = Profile::of(bins.iter());
+                profiles.push(PressureProfile {
+                    plane_s_d: s,
+                    x_bins: px.clone(),
+                    mean: p.mean,
+                    std: p.std,
+                    samples: bins.iter().map(|m| m.count).collect(),
+                });
             }
-            let p = Profile::of(bins.iter());
-            profiles.push(PressureProfile {
-                plane_s_d: s,
-                x_bins: px.clone(),
-                mean: p.mean,
-                std: p.std,
-                samples: bins.iter().map(|m| m.count).collect(),
-            });
-        }
+            profiles
+        };
+        let profiles = profiles_of(spec.pressure.diameter, &state.pressure);
+        let faces: Vec<FaceProfiles> = spec
+            .pressure
+            .compare_diameters
+            .iter()
+            .zip(&state.pressure_faces)
+            .map(|(&diameter_m, planes)| FaceProfiles { diameter_m, planes: profiles_of(diameter_m, planes) })
+            .collect();
         table.write(&dir.join("pressure.csv"))?;
         if self.barrel_wall.is_none() {
             fig.warnings.push("pressure_kpa: the scenario has no barrel wall to measure on".into());
         } else if state.pressure.iter().flatten().any(|m| m.count > 0) {
             fig.pressure_kpa = Some(profiles);
+            fig.pressure_faces_kpa = (!faces.is_empty()).then_some(faces);
         }
 
         let (tx, ty) = (spec.temperature.x_bins, spec.temperature.y_bins);

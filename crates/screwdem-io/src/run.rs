@@ -112,6 +112,8 @@ pub struct Summary {
     pub velocity: Option<crate::probes::VelocityFigures>,
     /// Barrel-top transducer profiles, one per plane.
     pub pressure_kpa: Option<Vec<crate::probes::PressureProfile>>,
+    /// The same transducers with the compared face diameters (`probes.pressure.compare_diameters`).
+    pub pressure_faces_kpa: Option<Vec<crate::probes::FaceProfiles>>,
     /// Cross-channel temperature field at the temperature plane.
     pub temperature_c: Option<crate::probes::TemperatureField>,
     /// Cumulative residence time distributions, per injection and plane.
@@ -795,6 +797,7 @@ fn drive(
         coordination,
         velocity: probe_figures.velocity,
         pressure_kpa: probe_figures.pressure_kpa,
+        pressure_faces_kpa: probe_figures.pressure_faces_kpa,
         temperature_c: probe_figures.temperature_c,
         rtd: probe_figures.rtd,
         fill_degree: probe_figures.fill_degree,

@@ -33,6 +33,7 @@ const OPEN: &str = include_str!("../../../../scenarios/moysey2005-open.toml");
 const RESTRICTED: &str = include_str!("../../../../scenarios/moysey2005-restricted.toml");
 const BEVERLOO: &str = include_str!("../../../../scenarios/validation/beverloo.toml");
 const REPOSE: &str = include_str!("../../../../scenarios/validation/repose.toml");
+const REPOSE_FUNNEL: &str = include_str!("../../../../scenarios/validation/repose-funnel.toml");
 
 /// The paper's time step below 200 rpm (s).
 const PAPER_DT: f64 = 4.72e-5;
@@ -200,7 +201,7 @@ const CHECKS: &[CheckDef] = &[
         name: "repose",
         quick: true,
         full: true,
-        summary: "angle of repose of the pellets by column collapse",
+        summary: "angle of repose of the pellets by column collapse (and, in the full suite, a fixed funnel)",
         run: check_repose,
     },
     CheckDef {

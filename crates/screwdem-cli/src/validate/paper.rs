@@ -347,7 +347,16 @@ pub(super) fn check_throughput(ctx: &mut Ctx) -> Result<Section, String> {
 
 /// (plane s/D, bins x*, mean kPa) of each pressure profile.
 pub(super) fn pressure_profiles(v: &Value) -> Vec<(f64, Vec<(f64, f64)>)> {
-    at(v, "pressure_kpa")
+    profiles_at(v, "pressure_kpa")
+}
+
+/// The same for one entry of `pressure_faces_kpa`.
+fn face_profiles(face: &Value) -> Vec<(f64, Vec<(f64, f64)>)> {
+    profiles_at(face, "planes")
+}
+
+fn profiles_at(v: &Value, path: &str) -> Vec<(f64, Vec<(f64, f64)>)> {
+    at(v, path)
         .and_then(Value::as_array)
         .map(|a| {
             a.iter()
@@ -741,16 +750,18 @@ pub(super) fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
     let mut s = Section::new(
         "sensitivity",
         "Parameters the paper leaves out",
-        "Restricted 100 rpm with the torpedo gap at 3.5, 4.5 (default) and 5.5 mm and the transducer face at 4, 6 \
-         (default) and 10 mm; open 100 rpm with the hopper 0.25 D, 0.5 D (default) and 1 D tall. Reported, not judged.",
+        "Restricted 100 rpm with the torpedo gap at 3.5, 4.5 (default) and 5.5 mm, and in the default run the \
+         transducer face at 4 and 10 mm beside the default 6 mm (every run measures the compared faces at the same \
+         samples, `probes.pressure.compare_diameters`); open 100 rpm with the hopper 0.25 D, 0.5 D (default) and \
+         1 D tall. Reported, not judged.",
     );
-    let p5 = |v: &Value| pressure_profiles(v).last().map(|(_, p)| p.iter().map(|q| q.1).fold(f64::NAN, f64::max));
+    let peak = |profiles: Vec<(f64, Vec<(f64, f64)>)>| {
+        profiles.last().map(|(_, p)| p.iter().map(|q| q.1).fold(f64::NAN, f64::max)).flatten_nan()
+    };
     let variants: Vec<(&str, &str, Vec<String>)> = vec![
         ("restricted", "", vec![]),
         ("restricted", "gap-3.5mm", vec!["operation.torpedo.gap=0.0035".into()]),
         ("restricted", "gap-5.5mm", vec!["operation.torpedo.gap=0.0055".into()]),
-        ("restricted", "transducer-4mm", vec!["probes.pressure.diameter=0.004".into()]),
-        ("restricted", "transducer-10mm", vec!["probes.pressure.diameter=0.010".into()]),
         ("open", "", vec![]),
         ("open", "hopper-0.25D", vec!["extruder.hopper_height=0.0127".into()]),
         ("open", "hopper-1D", vec!["extruder.hopper_height=0.0508".into()]),
@@ -764,12 +775,35 @@ pub(super) fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
                 .ours(format!(
                     "G {} kg/h, peak p(5 D) {} kPa, coordination {}",
                     opt(f.throughput, 1),
-                    opt(p5(&v).flatten_nan(), 2),
+                    opt(peak(pressure_profiles(&v)), 2),
                     opt(f.coordination, 2)
                 ))
                 .tol("— (sensitivity)")
                 .verdict(Verdict::Info),
         );
+        if exit == "restricted" && tag.is_empty() {
+            let faces = at(&v, "pressure_faces_kpa").and_then(Value::as_array).cloned().unwrap_or_default();
+            if faces.is_empty() {
+                s.rows.push(
+                    Row::new(format!("{name}: other transducer faces"), "4 and 10 mm", "this suite")
+                        .ours("not measured: the run predates the compared faces"),
+                );
+            }
+            for face in faces {
+                let diameter = num(&face, "diameter_m").unwrap_or(f64::NAN);
+                let planes = face_profiles(&face);
+                s.rows.push(
+                    Row::new(format!("{name}: transducer face {:.0} mm", diameter * 1e3), "variant", "this suite")
+                        .ours(format!(
+                            "peak p(5 D) {} kPa (the 6 mm face: {} kPa)",
+                            opt(peak(planes), 2),
+                            opt(peak(pressure_profiles(&v)), 2)
+                        ))
+                        .tol("— (sensitivity)")
+                        .verdict(Verdict::Info),
+                );
+            }
+        }
     }
     Ok(s)
 }

@@ -229,26 +229,39 @@ pub(super) fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
     Ok(s)
 }
 
-pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
-    let mut s = Section::new(
-        "repose",
-        "Angle of repose of the pellets",
-        "2000 of the paper's pellets (3 mm HDPE, μ = 0.29 pellet–pellet, K1 = 375 N/m, e = 0.5) settle in a 30 mm tube \
-         on a rough base (a layer of frozen pellets); the tube vanishes at 0.5 s and the column slumps into a heap. \
-         The heap surface is the highest pellet top per radial bin (3 mm) and 45° sector, averaged over the sectors; \
-         the angle is the slope of a straight-line fit of the surface between 15 % and 85 % of the heap's height above \
-         its foot (the single layer of pellets spread over the base around it). \
-         Reference: the paper (§2.5) says μ = 0.29 \"corresponds to an angle of repose of about 16°\" (it does not \
-         say how that was measured). No rolling resistance, as in the paper.",
-    );
-    let name = "repose";
-    s.runs.push(name.into());
-    let summary = ctx.case(name, REPOSE, &[])?;
-    let (h, rows) = read_numbers(&ctx.run_dir(name).join("trajectory.csv"))?;
+/// A heap's surface and the straight line fitted to its flank.
+struct HeapFit {
+    /// (r, surface height) per radial bin (m).
+    profile: Vec<(f64, f64)>,
+    /// The bins fitted (15–85 % of the heap's height above its foot).
+    fit_points: Vec<(f64, f64)>,
+    /// Intercept and slope of the fit, height = a + b·r.
+    line: Option<(f64, f64)>,
+    /// Pellets in the heap.
+    pellets: usize,
+}
+
+impl HeapFit {
+    /// The angle of repose (degrees), when at least three bins were fitted.
+    fn angle(&self) -> Option<f64> {
+        self.line.filter(|_| self.fit_points.len() >= 3).map(|(_, b)| (-b).atan().to_degrees())
+    }
+}
+
+/// The heap formed by the pellets of a run's last trajectory row that lie on the base (centre
+/// above y = 0, the base's centre plane) and below `ceiling` (m): its surface is the highest
+/// pellet top per radial bin (3 mm) and 45° sector about the heap's centroid, averaged over the
+/// sectors (bins where at least 6 of the 8 have a pellet), and the angle the slope of a
+/// straight-line fit between 15 % and 85 % of the heap's height above its foot.
+fn heap_fit(trajectory: &std::path::Path, ceiling: f64) -> Result<HeapFit, String> {
+    let (h, rows) = read_numbers(trajectory)?;
     let (ct, cx, cy, cz) = (column(&h, "t")?, column(&h, "x")?, column(&h, "y")?, column(&h, "z")?);
     let t_end = rows.iter().map(|r| r[ct]).fold(f64::NAN, f64::max);
-    let heap: Vec<(f64, f64, f64)> =
-        rows.iter().filter(|r| (r[ct] - t_end).abs() < 1e-9 && r[cy] > 0.0).map(|r| (r[cx], r[cy], r[cz])).collect();
+    let heap: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .filter(|r| (r[ct] - t_end).abs() < 1e-9 && r[cy] > 0.0 && r[cy] < ceiling)
+        .map(|r| (r[cx], r[cy], r[cz]))
+        .collect();
     if heap.len() < 100 {
         return Err(format!("only {} pellets left on the base", heap.len()));
     }
@@ -258,7 +271,7 @@ pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
     );
     const BIN: f64 = 0.003;
     const SECTORS: usize = 8;
-    let nbins = 20;
+    let nbins = 30;
     let mut top = vec![[f64::NAN; SECTORS]; nbins];
     for &(x, y, z) in &heap {
         let (dx, dz) = (x - x0, z - z0);
@@ -270,13 +283,11 @@ pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
         let sector = (((dz.atan2(dx) + std::f64::consts::PI) / (2.0 * std::f64::consts::PI) * SECTORS as f64) as usize)
             .min(SECTORS - 1);
         // The pellet's top above the base's top (base centres at y = 0, so both are y + R − R).
-        let height = y;
         let t = &mut top[k][sector];
-        if t.is_nan() || height > *t {
-            *t = height;
+        if t.is_nan() || y > *t {
+            *t = y;
         }
     }
-    // Surface profile: sector-average of the highest pellet tops, where at least 6 sectors have one.
     let profile: Vec<(f64, f64)> = top
         .iter()
         .enumerate()
@@ -285,45 +296,23 @@ pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
             (v.len() >= 6).then(|| ((k as f64 + 0.5) * BIN, mean(&v).unwrap_or(f64::NAN)))
         })
         .collect();
-    // Fit between 15 % and 85 % of the heap's height above its foot (the single layer of
-    // pellets that spreads over the base around the heap).
     let h_max = profile.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     let h_min = profile.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
     let (lo, hi) = (h_min + 0.15 * (h_max - h_min), h_min + 0.85 * (h_max - h_min));
     let fit_points: Vec<(f64, f64)> = profile.iter().copied().filter(|p| p.1 >= lo && p.1 <= hi && p.0 > BIN).collect();
-    let fit = fit_line(&fit_points);
-    let angle = fit.map(|(_, b)| (-b).atan().to_degrees());
-    let ke = num(&summary, "kinetic_energy_j");
-    let row = Row::new("angle of repose", "about 16°", "Moysey & Thompson 2005, §2.5").tol("±4°");
-    s.rows.push(match angle {
-        Some(a) if fit_points.len() >= 3 => row
-            .ours(format!(
-                "{a:.1}° (fit over {} bins, r = {:.0}–{:.0} mm)",
-                fit_points.len(),
-                fit_points[0].0 * 1e3,
-                fit_points[fit_points.len() - 1].0 * 1e3
-            ))
-            .diff(format!("{:+.1}°", a - 16.0))
-            .verdict(Verdict::of((a - 16.0).abs() <= 4.0)),
-        _ => row.ours("the heap surface could not be fitted"),
-    });
-    s.rows.push(
-        Row::new("heap at rest at the end", "kinetic energy ≪ one pellet dropped by its diameter (4e-7 J)", "—")
-            .ours(format!("{} J, {} pellets on the base", ke.map_or("—".into(), |e| format!("{e:.1e}")), heap.len()))
-            .tol("< 1e-7 J")
-            .verdict(ke.map_or(Verdict::NotMeasured, |e| Verdict::of(e < 1e-7))),
-    );
-    let mut plot = LinePlot::new(
-        "Heap surface (column collapse, 2000 pellets)",
-        "distance from the heap axis r (mm)",
-        "surface height (mm)",
-    );
-    plot.curves.push(Curve::new("screwdem surface", profile.iter().map(|p| (p.0 * 1e3, p.1 * 1e3)).collect()));
-    if let (Some((a, b)), Some(first), Some(last)) = (fit, fit_points.first(), fit_points.last()) {
+    let line = fit_line(&fit_points);
+    Ok(HeapFit { profile, fit_points, line, pellets: heap.len() })
+}
+
+/// The heap-surface plot of one method.
+fn heap_plot(ctx: &mut Ctx, stem: &str, title: &str, heap: &HeapFit) -> Option<String> {
+    let mut plot = LinePlot::new(title, "distance from the heap axis r (mm)", "surface height (mm)");
+    plot.curves.push(Curve::new("screwdem surface", heap.profile.iter().map(|p| (p.0 * 1e3, p.1 * 1e3)).collect()));
+    if let (Some((a, b)), Some(first), Some(last)) = (heap.line, heap.fit_points.first(), heap.fit_points.last()) {
         let (r0, r1) = (first.0, last.0);
         plot.curves.push(
             Curve::new(
-                format!("fit: {:.1}°", angle.unwrap_or(f64::NAN)),
+                format!("fit: {:.1}°", heap.angle().unwrap_or(f64::NAN)),
                 vec![(r0 * 1e3, (a + b * r0) * 1e3), (r1 * 1e3, (a + b * r1) * 1e3)],
             )
             .styled(Style::Dashed),
@@ -339,12 +328,85 @@ pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
             .styled(Style::Dashed),
         );
     }
-    if let Some(f) = ctx.figure("repose", &plot) {
+    ctx.figure(stem, &plot)
+}
+
+/// The angle row of one heap against the paper's 16° (±4°).
+fn repose_row(label: &str, heap: &HeapFit) -> Row {
+    let row = Row::new(label, "about 16°", "Moysey & Thompson 2005, §2.5").tol("±4°");
+    match heap.angle() {
+        Some(a) => row
+            .ours(format!(
+                "{a:.1}° (fit over {} bins, r = {:.0}–{:.0} mm; {} pellets)",
+                heap.fit_points.len(),
+                heap.fit_points[0].0 * 1e3,
+                heap.fit_points[heap.fit_points.len() - 1].0 * 1e3,
+                heap.pellets
+            ))
+            .diff(format!("{:+.1}°", a - 16.0))
+            .verdict(Verdict::of((a - 16.0).abs() <= 4.0)),
+        None => row.ours("the heap surface could not be fitted"),
+    }
+}
+
+/// The "heap at rest" row of a run.
+fn at_rest_row(label: &str, summary: &Value, pellets: usize) -> Row {
+    let ke = num(summary, "kinetic_energy_j");
+    Row::new(label, "kinetic energy ≪ one pellet dropped by its diameter (4e-7 J)", "—")
+        .ours(format!("{} J, {pellets} pellets on the base", ke.map_or("—".into(), |e| format!("{e:.1e}"))))
+        .tol("< 1e-7 J")
+        .verdict(ke.map_or(Verdict::NotMeasured, |e| Verdict::of(e < 1e-7)))
+}
+
+/// Height (m) of the funnel's orifice plane in `repose-funnel.toml` (the bin floor's lowest
+/// edge); the heap is the pellets below it.
+const FUNNEL_ORIFICE_HEIGHT: f64 = 0.0195;
+
+pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
+    let mut s = Section::new(
+        "repose",
+        "Angle of repose of the pellets",
+        "Column collapse (quick and full suite): 2000 of the paper's pellets (3 mm HDPE, μ = 0.29 pellet–pellet,          K1 = 375 N/m, e = 0.5) settle in a 30 mm tube on a rough base (a layer of frozen pellets); the tube vanishes          at 0.5 s and the column slumps into a heap. Fixed funnel (full suite): 3500 pellets pour from a          flat-bottomed bin through an 18 mm orifice 18 mm above a rough base until the heap's apex reaches the          orifice and the flow chokes. The heap surface is the highest pellet top per radial bin (3 mm) and 45°          sector, averaged over the sectors; the angle is the slope of a straight-line fit of the surface between          15 % and 85 % of the heap's height above its foot (the single layer of pellets spread over the base around          it). Reference: the paper (§2.5) says μ = 0.29 \"corresponds to an angle of repose of about 16°\" (it          does not say how that was measured). No rolling resistance, as in the paper.",
+    );
+    let name = "repose";
+    s.runs.push(name.into());
+    let summary = ctx.case(name, REPOSE, &[])?;
+    let collapse = heap_fit(&ctx.run_dir(name).join("trajectory.csv"), f64::INFINITY)?;
+    s.rows.push(repose_row("angle of repose, column collapse", &collapse));
+    s.rows.push(at_rest_row("heap at rest at the end", &summary, collapse.pellets));
+    if let Some(f) = heap_plot(ctx, "repose", "Heap surface (column collapse, 2000 pellets)", &collapse) {
         s.figures
             .push((f, "Heap surface height against distance from its axis, the fitted slope and a 16° line.".into()));
     }
+    if !ctx.quick {
+        let name = "repose-funnel";
+        s.runs.push(name.into());
+        let funnel = ctx.case(name, REPOSE_FUNNEL, &[]).and_then(|summary| {
+            Ok((summary, heap_fit(&ctx.run_dir(name).join("trajectory.csv"), FUNNEL_ORIFICE_HEIGHT)?))
+        });
+        match funnel {
+            Ok((summary, funnel)) => {
+                s.rows.push(repose_row("angle of repose, fixed funnel", &funnel));
+                s.rows.push(at_rest_row("funnel heap at rest at the end", &summary, funnel.pellets));
+                if let (Some(a), Some(b)) = (funnel.angle(), collapse.angle()) {
+                    s.rows.push(
+                        Row::new("fixed funnel − column collapse", "poured heaps stand steeper", "—")
+                            .ours(format!("{:+.1}°", a - b))
+                            .verdict(Verdict::Info),
+                    );
+                }
+                if let Some(f) = heap_plot(ctx, "repose_funnel", "Heap surface (fixed funnel, 3500 pellets)", &funnel) {
+                    s.figures.push((f, "The fixed-funnel heap's surface, its fitted slope and a 16° line.".into()));
+                }
+            }
+            Err(e) => s.rows.push(
+                Row::new("angle of repose, fixed funnel", "about 16°", "Moysey & Thompson 2005, §2.5")
+                    .ours(format!("not measured: {e}")),
+            ),
+        }
+    }
     s.notes.push(
-        "Column collapse gives a heap that has run out dynamically; a slowly poured heap can stand a few degrees steeper. \
+        "Column collapse gives a heap that has run out dynamically; a poured heap can stand a few degrees steeper. \
          Monodisperse spheres on a square lattice base can order locally, which also steepens the heap a little."
             .into(),
     );
@@ -630,4 +692,42 @@ pub(super) fn check_numerics(ctx: &mut Ctx) -> Result<Section, String> {
     }
     s.notes.push(format!("All three runs, side by side:\n\n{table}"));
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Pellets on a 1 mm grid whose heights follow a cone of 25° (apex 30 mm, a single layer
+    /// beyond its foot), plus a column of pellets above the ceiling (still in a funnel): the fit
+    /// gives the cone's angle and leaves the column out.
+    #[test]
+    fn heap_fit_reads_the_angle_of_a_cone() {
+        let dir = std::env::temp_dir().join(format!("screwdem-heap-fit-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trajectory.csv");
+        let slope = 25f64.to_radians().tan();
+        let (apex, ceiling, centre) = (0.030, 0.035, (0.004, -0.002));
+        let mut text = String::from("t,id,x,y,z\n0,0,0,0.01,0\n");
+        let mut id = 1;
+        for i in -70..=70 {
+            for k in -70..=70 {
+                let (x, z) = (centre.0 + 1e-3 * i as f64, centre.1 + 1e-3 * k as f64);
+                let r = (x - centre.0).hypot(z - centre.1);
+                let y = (apex - slope * r).max(0.0015);
+                text.push_str(&format!("1,{id},{x},{y},{z}\n"));
+                id += 1;
+            }
+        }
+        for j in 0..40 {
+            text.push_str(&format!("1,{id},{},{},{}\n", centre.0, ceiling + 0.003 * j as f64, centre.1));
+            id += 1;
+        }
+        std::fs::write(&path, text).unwrap();
+        let heap = heap_fit(&path, ceiling).unwrap();
+        assert_eq!(heap.pellets, 141 * 141, "the earlier row and the column above the ceiling are left out");
+        let angle = heap.angle().unwrap();
+        assert!((angle - 25.0).abs() < 0.2, "angle {angle}°");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -220,6 +220,7 @@ fn short_extruder_run_reports_every_probe() {
         .args(["run", "--preset", "screw-section", "--quiet", "--out"])
         .arg(&out)
         .args(["--set", "time.duration=0.06", "--set", "probes.interval=0.006", "--set", "output.interval=0.006"])
+        .args(["--set", "probes.pressure.compare_diameters=[0.006, 0.012]"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -235,6 +236,14 @@ fn short_extruder_run_reports_every_probe() {
     }
     let pressure = summary["pressure_kpa"].as_array().expect("pressure profiles");
     assert_eq!(pressure.len(), 1, "a periodic section has one transducer, mid-section");
+    // A compared face of the main face's diameter reads the same, bin for bin; a wider face is
+    // sampled at the same times and positions (the same counts per bin).
+    let faces = summary["pressure_faces_kpa"].as_array().expect("compared faces");
+    assert_eq!(faces.len(), 2);
+    assert_eq!(faces[0]["diameter_m"].as_f64(), Some(0.006));
+    assert_eq!(faces[0]["planes"][0], pressure[0], "the same face twice");
+    assert_eq!(faces[1]["diameter_m"].as_f64(), Some(0.012));
+    assert_eq!(faces[1]["planes"][0]["samples"], pressure[0]["samples"]);
     let temperature = &summary["temperature_c"];
     assert_eq!(temperature["mean"].as_array().unwrap().len(), 10);
     assert!(temperature["core_mean"].is_f64());

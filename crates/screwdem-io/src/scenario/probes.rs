@@ -21,6 +21,9 @@ const RTD_PLANES: [f64; 5] = [0.0, 1.0, 2.0, 3.0, 4.0];
 /// Default transducer diameter (m): a commercial melt-pressure transducer face. The paper does
 /// not give it; docs/validation.md reports the sensitivity.
 const TRANSDUCER_DIAMETER: f64 = 0.006;
+/// Default further face diameters (m) measured beside it at the same planes: the sensitivity of
+/// the pressure to the face the paper does not give comes from every run, not from extra runs.
+const COMPARED_TRANSDUCER_DIAMETERS: [f64; 2] = [0.004, 0.010];
 /// Samples per screw revolution (paper: pressure 10 times per revolution). The default interval
 /// adds 1/bins of a sample per revolution (10.1 per revolution with 10 bins): exactly 10 would
 /// put every revolution's samples at the same 10 flight positions under the transducer, and
@@ -75,6 +78,8 @@ pub struct PressureSpec {
     pub planes_s_d: Vec<f64>,
     /// Transducer face diameter (m).
     pub diameter: f64,
+    /// Further face diameters measured at the same planes and bins (m).
+    pub compare_diameters: Vec<f64>,
     pub bins: usize,
 }
 
@@ -226,15 +231,29 @@ pub(super) fn probes(
         Some(v) => ctx.positive(&pp.key("diameter"), v, "m")?,
         None => TRANSDUCER_DIAMETER,
     };
-    if diameter >= d {
-        return Err(ctx.err(
-            &pp.key("diameter"),
-            format!("got {diameter} m; the transducer must be smaller than the barrel diameter {d} m"),
-        ));
-    }
+    let face_fits = |key: &KeyPath, v: f64| {
+        if v >= d {
+            Err(ctx.err(key, format!("got {v} m; the transducer must be smaller than the barrel diameter {d} m")))
+        } else {
+            Ok(v)
+        }
+    };
+    let diameter = face_fits(&pp.key("diameter"), diameter)?;
+    let compare_diameters = match pr.and_then(|p| p.compare_diameters.as_ref()) {
+        Some(list) => list
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| {
+                let key = pp.key("compare_diameters").index(k);
+                face_fits(&key, ctx.positive(&key, v, "m")?)
+            })
+            .collect::<Result<Vec<f64>, _>>()?,
+        None => COMPARED_TRANSDUCER_DIAMETERS.to_vec(),
+    };
     let pressure = PressureSpec {
         planes_s_d: planes(pp.key("planes"), pr.and_then(|p| p.planes.as_ref()), &PRESSURE_PLANES)?,
         diameter,
+        compare_diameters,
         bins: pressure_bins,
     };
 

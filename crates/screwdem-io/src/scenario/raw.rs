@@ -490,6 +490,8 @@ pub struct RawPressure {
     pub planes: Option<Vec<f64>>,
     /// Transducer face diameter (m).
     pub diameter: Option<f64>,
+    /// Further face diameters measured at the same planes, for the sensitivity to the face (m).
+    pub compare_diameters: Option<Vec<f64>>,
     pub bins: Option<i64>,
 }
 
