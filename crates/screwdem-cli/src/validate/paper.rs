@@ -591,12 +591,24 @@ pub(super) fn check_pulsing(ctx: &mut Ctx) -> Result<Section, String> {
         "Solids pulsing: discharge spectrum peak at the screw frequency",
         "Dominant frequency of the discharge rate (stats rows over the steady window) against the screw frequency N/60, \
          and of the flow through the plane s = 2 D inside the conveying zone: the paper's \"periodic filling of the \
-         screw channel\" makes the bulk flow pulsate, which a restriction at the exit may smooth.",
+         screw channel\" makes the bulk flow pulsate, which a restriction at the exit may smooth. Beside each peak: \
+         the amplitude of the rate's spectrum at N/60 over the mean rate, and the median amplitude of the spectrum \
+         (its noise floor: single pellets crossing), from throughput.csv over the second half of the run.",
     );
     for exit in ["open", "restricted"] {
         for rpm in PAPER_SPEEDS {
-            let Some((_, v)) = paper_case_or_note(ctx, &mut s, exit, rpm) else { continue };
+            let Some((name, v)) = paper_case_or_note(ctx, &mut s, exit, rpm) else { continue };
             let f = rpm / 60.0;
+            let pulse = PulseSpectra::of(&ctx.run_dir(&name).join("throughput.csv"), f);
+            let amplitude = |column: &str| match pulse.as_ref().ok().and_then(|p| p.get(column)) {
+                Some(a) => format!(
+                    "; at N/60 {:.1} % of the mean {:.1} kg/h (noise floor {:.1} %)",
+                    100.0 * a.at_screw_frequency / a.mean,
+                    a.mean,
+                    100.0 * a.median / a.mean
+                ),
+                None => String::new(),
+            };
             let row = Row::new(
                 format!("{exit} {rpm} rpm: spectrum peak"),
                 format!("{f:.3} Hz"),
@@ -604,23 +616,67 @@ pub(super) fn check_pulsing(ctx: &mut Ctx) -> Result<Section, String> {
             )
             .tol("±10 %");
             // A measured peak within 10 % of N/60 passes; an unmeasured one stays not measured.
-            let judged = |row: Row, peak: Option<f64>| match peak {
-                Some(p) => {
-                    row.ours(format!("{p:.3} Hz")).diff(pct(p, f)).verdict(Verdict::of((p / f - 1.0).abs() <= 0.1))
-                }
+            let judged = |row: Row, peak: Option<f64>, column: &str| match peak {
+                Some(p) => row
+                    .ours(format!("{p:.3} Hz{}", amplitude(column)))
+                    .diff(pct(p, f))
+                    .verdict(Verdict::of((p / f - 1.0).abs() <= 0.1)),
                 None => row,
             };
-            s.rows.push(judged(row, num(&v, "throughput.spectrum_peak_hz")));
+            s.rows.push(judged(row, num(&v, "throughput.spectrum_peak_hz"), "exit_kg"));
             let row = Row::new(
                 format!("{exit} {rpm} rpm: spectrum peak of the flow through s = 2 D"),
                 format!("{f:.3} Hz"),
                 "Moysey & Thompson 2005, §3.1",
             )
             .tol("±10 %");
-            s.rows.push(judged(row, plane_spectrum_peak(&v, 2.0)));
+            s.rows.push(judged(row, plane_spectrum_peak(&v, 2.0), &screwdem_io::probes::plane_column(2.0)));
         }
     }
     Ok(s)
+}
+
+/// Amplitudes of the spectrum of one rate series (kg/h).
+struct PulseAmplitude {
+    mean: f64,
+    /// At the frequency bin nearest the screw frequency.
+    at_screw_frequency: f64,
+    /// Median over all frequencies: the noise floor.
+    median: f64,
+}
+
+/// The rate spectra of each cumulative-mass column of a run's `throughput.csv`.
+struct PulseSpectra(BTreeMap<String, PulseAmplitude>);
+
+impl PulseSpectra {
+    /// Rates between consecutive rows from half the run on (as `summary.json` uses), their
+    /// spectra, and the amplitudes at `frequency` (Hz).
+    fn of(path: &Path, frequency: f64) -> Result<Self, String> {
+        let (header, rows) = read_numbers(path)?;
+        let end = rows.last().map_or(0.0, |r| r[0]);
+        let rows: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] >= 0.5 * end).collect();
+        let interval = rows.windows(2).next().map_or(0.0, |w| w[1][0] - w[0][0]);
+        let mut out = BTreeMap::new();
+        for (c, name) in header.iter().enumerate().skip(1) {
+            let rates: Vec<f64> = rows.windows(2).map(|w| (w[1][c] - w[0][c]) / (w[1][0] - w[0][0]) * 3600.0).collect();
+            let spectrum = screwdem::measure::signal::spectrum(&rates, interval);
+            let (Some(mean), Some(nearest)) = (
+                mean(&rates),
+                spectrum.iter().min_by(|a, b| (a.0 - frequency).abs().total_cmp(&(b.0 - frequency).abs())),
+            ) else {
+                continue;
+            };
+            let mut amplitudes: Vec<f64> = spectrum.iter().map(|p| p.1).collect();
+            amplitudes.sort_by(f64::total_cmp);
+            let median = amplitudes[amplitudes.len() / 2];
+            out.insert(name.clone(), PulseAmplitude { mean, at_screw_frequency: nearest.1, median });
+        }
+        Ok(Self(out))
+    }
+
+    fn get(&self, column: &str) -> Option<&PulseAmplitude> {
+        self.0.get(column).filter(|a| a.mean > 0.0)
+    }
 }
 
 /// Dominant frequency (Hz) of the flow through the throughput plane at `s_d` diameters
