@@ -34,10 +34,10 @@ print_stages() { # FILE
 import json, sys
 s = json.load(open(sys.argv[1]))
 st = s["stages_s"]
-total = sum(v for k, v in st.items() if k != "rebuilds")
+total = sum(v for k, v in st.items() if not k.endswith("rebuilds"))
 for k, v in st.items():
-    if k == "rebuilds":
-        print(f"  rebuilds            {v}")
+    if k.endswith("rebuilds"):
+        print(f"  {k:<18}  {v}")
     else:
         print(f"  {k:<18}  {v:9.2f} s  {100 * v / total:5.1f} %")
 p = s["particles"]
@@ -95,11 +95,11 @@ print(f"segment: t = {sys.argv[4]} .. {float(sys.argv[4]) + float(sys.argv[5]):g
 print("per-stage wall time of the segment:")
 # A resumed run's timers cover every segment: the segment's are the difference.
 st = {k: v - a["stages_s"][k] for k, v in b["stages_s"].items()}
-total = sum(v for k, v in st.items() if k != "rebuilds")
+total = sum(v for k, v in st.items() if not k.endswith("rebuilds"))
 for k, v in st.items():
-    if k != "rebuilds":
+    if not k.endswith("rebuilds"):
         print(f"  {k:<18}  {v:9.2f} s  {100 * v / total:5.1f} %")
-print(f"  rebuilds            {st['rebuilds']}")
+print(f"  rebuilds            {st['rebuilds']} ({st['fast_skin_rebuilds']} with fast skins)")
 p = b["particles"]
 print(f"pellets: inserted {p['inserted']}, removed {p['removed']}, in system {p['in_system']}, lost {p['lost']}")
 print(f"20 s at this rate: {20.0 / 4.72e-5 * (ps_b - ps_a) / steps / rate / 60:.1f} min")

@@ -33,11 +33,11 @@ import json, sys
 small, large = (json.load(open(p)) for p in sys.argv[1:3])
 for name, s in (("small", small), ("large", large)):
     m, st = s["memory"], s["stages_s"]
-    stages = " ".join(f"{k} {v:.1f} s" for k, v in st.items() if k != "rebuilds")
+    stages = " ".join(f"{k} {v:.1f} s" for k, v in st.items() if not k.endswith("rebuilds"))
     print(f"{name}: {s['particles']['in_system']} pellets, {s['particle_steps_per_second']:.3e} particle-steps/s, "
           f"resident after loop {m['resident_bytes_after_loop'] / 2**20:.0f} MiB "
           f"({m['bytes_per_particle_after_loop']:.0f} B/pellet), peak {m['peak_resident_bytes'] / 2**20:.0f} MiB; "
-          f"{stages}, {st['rebuilds']} rebuilds")
+          f"{stages}, {st['rebuilds']} rebuilds ({st['fast_skin_rebuilds']} with fast skins)")
 print(f"ratio cost-large-vs-small: {small['particle_steps_per_second'] / large['particle_steps_per_second']:.3f}")
 print(f"bytes_per_pellet_after_loop: {large['memory']['bytes_per_particle_after_loop']:.0f}")
 P

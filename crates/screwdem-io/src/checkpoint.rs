@@ -1,7 +1,7 @@
 //! Checkpoints: the whole state of a run, written atomically with a checksum; the last two are
 //! kept, and a corrupt or truncated one falls back to the previous.
 //!
-//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT9` (format 9), the payload length (u64), the
+//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT` and the format number (10), the payload length (u64), the
 //! payload's CRC-32 (u32), then the payload: a [`Checkpoint`] in postcard encoding.
 
 use crate::output::{CsvTable, write_atomic};
@@ -9,8 +9,9 @@ use screwdem::simulation::Snapshot;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// Magic bytes; the last one is the format number, raised whenever the payload's layout changes.
-const MAGIC: &[u8; 12] = b"SCRWDEMCKPT9";
+/// Magic bytes; the last one is the format number, raised whenever the payload's layout changes
+/// (formats up to 9 wrote it as an ASCII digit, later ones as the number itself).
+const MAGIC: &[u8; 12] = b"SCRWDEMCKPT\x0a";
 /// How many checkpoints are kept.
 pub const KEEP: usize = 2;
 /// Folder of the checkpoints inside a run's output folder.
@@ -79,6 +80,11 @@ fn encode(c: &Checkpoint) -> Vec<u8> {
     out
 }
 
+/// The format number of a header's last magic byte.
+fn format_number(byte: u8) -> u32 {
+    if byte.is_ascii_digit() { u32::from(byte - b'0') } else { u32::from(byte) }
+}
+
 /// Reads a checkpoint file's payload. A payload from another program version may not decode:
 /// that is reported as unusable.
 fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
@@ -88,7 +94,8 @@ fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
     if bytes[11] != MAGIC[11] {
         return Err(format!(
             "written in checkpoint format {} by another screwdem version; this one reads format {}",
-            bytes[11] as char, MAGIC[11] as char
+            format_number(bytes[11]),
+            format_number(MAGIC[11])
         ));
     }
     let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes")) as usize;

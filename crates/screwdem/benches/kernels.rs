@@ -16,7 +16,7 @@ use screwdem::contact::{ContactLaw, LawTable, NormalModel, TangentialModel, Unlo
 use screwdem::domain::Domain;
 use screwdem::forces::pair_forces;
 use screwdem::interactions::{IdOrder, PairContacts};
-use screwdem::neighbor::cell_list_pairs;
+use screwdem::neighbor::{Skins, cell_list_pairs};
 use screwdem::particles::{NewParticle, Particles};
 use std::hint::black_box;
 
@@ -72,7 +72,7 @@ fn bed() -> Bed {
 fn kernels(c: &mut Criterion) {
     let bed = bed();
     let p = &bed.particles;
-    let pairs = cell_list_pairs(&p.position, &p.radius, SKIN, &bed.domain);
+    let pairs = cell_list_pairs(&p.position, &p.radius, &Skins::uniform(SKIN), &bed.domain);
     let mut contacts = PairContacts::default();
     contacts.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), &[]);
 
@@ -83,7 +83,7 @@ fn kernels(c: &mut Criterion) {
             b.iter(|| pair_forces(black_box(&mut contacts), black_box(p), &bed.laws, &bed.domain, bed.dt, None))
         });
     group.bench_function(format!("cell_list_pairs ({} pellets)", p.len()), |b| {
-        b.iter(|| cell_list_pairs(black_box(&p.position), black_box(&p.radius), SKIN, &bed.domain))
+        b.iter(|| cell_list_pairs(black_box(&p.position), black_box(&p.radius), &Skins::uniform(SKIN), &bed.domain))
     });
     group.finish();
 }

@@ -1,10 +1,12 @@
 //! The simulation: saved state, rebuildable workspace, and the time-step pipeline.
 //!
 //! One step, in order (each stage timed in [`StageTimers`]):
-//! 1. **neighbours**: when the list is stale (some particle moved more than skin/2, or moved
-//!    plus a wall surface swept more than a skin, or a wall switched on or off, or particles were
-//!    added or removed), rebuild it: remove flagged particles, wrap periodic positions, re-sort
-//!    particles by cell, list candidate pairs and particle–wall entries, carry histories over.
+//! 1. **neighbours**: when the list is stale (some particle moved more than half its skin, or
+//!    moved plus a wall surface swept more than its skin, or a wall switched on or off, or
+//!    particles were added or removed), rebuild it: remove flagged particles, wrap periodic
+//!    positions, re-sort particles by cell, give the few fastest particles a wider skin
+//!    ([`FAST_SKIN_FACTOR`]), list candidate pairs and particle–wall entries, carry histories
+//!    over.
 //! 2. **pair forces** and 3. **wall forces**, each into its own output slots;
 //! 4. **integrate**: every particle gathers its slots in a fixed order, adds gravity, and takes a
 //!    leapfrog step: v(t+Δt/2) = v(t−Δt/2) + F(t)/m·Δt, x(t+Δt) = x(t) + v(t+Δt/2)·Δt, and the
@@ -19,7 +21,7 @@ use crate::domain::Domain;
 use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
 use crate::interactions::{IdOrder, PairContacts, SavedPair, SavedWallContact, WallContacts, WallOutput};
-use crate::neighbor::{CellGrid, cell_list::pairs_from_grid};
+use crate::neighbor::{CellGrid, Skins, cell_list::pairs_from_grid};
 use crate::particles::{NewParticle, ParticleId, Particles};
 use crate::region::Region;
 use crate::timers::{Stage, StageTimers};
@@ -38,7 +40,8 @@ pub struct Settings {
     pub dt: f64,
     /// Gravitational acceleration (m/s²).
     pub gravity: DVec3,
-    /// Verlet skin (m): pairs closer than R_i + R_j + skin are listed.
+    /// Verlet skin (m): pairs closer than R_i + R_j + skin are listed (a wider one for the few
+    /// fastest particles, [`FAST_SKIN_FACTOR`]).
     pub skin: f64,
     pub domain: Domain,
     /// Re-sort particles by cell every this many rebuilds (0 = never).
@@ -68,6 +71,18 @@ pub struct Counts {
 
 /// Sink removals wait at most this many steps for a neighbour rebuild (see `bookkeeping`).
 pub const SINK_REMOVAL_EVERY: u64 = 50;
+
+/// Skin of the fast particles as a multiple of [`Settings::skin`]. A list lives until some
+/// particle has moved half its skin; in a feeding machine the fastest few (falling from the
+/// feeder, leaving through a sink) move about twice as fast as all the others, so doubling their
+/// skin about doubles the list's life at the cost of wider searches for them alone.
+pub const FAST_SKIN_FACTOR: f64 = 2.0;
+/// At a rebuild, the particles faster than this fraction of the fastest one get the fast skin
+/// (with twice the skin, they then reach half their skin no sooner than the others)…
+const FAST_SPEED_FRACTION: f64 = 0.5;
+/// …unless they are more than this fraction of all particles (a whole bed in motion gains little
+/// and would pay for the wider searches): then none does.
+const MAX_FAST_FRACTION: f64 = 0.1;
 
 /// How many escapes are recorded in detail.
 pub const MAX_ESCAPE_RECORDS: usize = 100;
@@ -140,6 +155,8 @@ struct Workspace {
     pending_removal: Vec<(usize, Removal)>,
     sweep_speed: f64,
     rebuilds_since_sort: u32,
+    /// Per slot, whether it had the fast skin at the last build (empty: none had).
+    fast: Vec<bool>,
     wall_loads: Vec<WallLoad>,
     /// Histories restored from a snapshot taken while a rebuild was due; the next rebuild
     /// carries them over instead of the (empty) lists'.
@@ -168,6 +185,8 @@ pub struct Snapshot {
     pub needs_rebuild: bool,
     pub rebuilds_since_sort: u32,
     pub pending_removal: Vec<(usize, Removal)>,
+    /// Which slots had the fast skin at the last build (empty: none).
+    pub fast_at_build: Vec<bool>,
 }
 
 /// A running DEM simulation.
@@ -456,13 +475,16 @@ impl Simulation {
         // displacement since the last rebuild, infinite when some particle's state is no longer
         // finite.
         let reference = &self.ws.reference;
+        let fast = &self.ws.fast;
         const CHUNK: usize = 2048;
         let n = p.len();
-        let chunks: Vec<(Vec<(usize, Removal)>, f64)> = (0..n.div_ceil(CHUNK))
+        // Per chunk: the flagged particles and the largest squared displacements of the slow
+        // and of the fast particles.
+        let chunks: Vec<(Vec<(usize, Removal)>, [f64; 2])> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|chunk| {
                 let mut flagged = Vec::new();
-                let mut max_disp_sq: f64 = 0.0;
+                let mut max_disp_sq = [0.0f64; 2];
                 for s in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
                     let x = p.position[s];
                     if !sinks.is_empty()
@@ -475,15 +497,16 @@ impl Simulation {
                     if s < reference.len() {
                         let finite = x.is_finite() && p.velocity[s].is_finite() && p.angular_velocity[s].is_finite();
                         let d = if finite { (x - reference[s]).length_squared() } else { f64::INFINITY };
-                        max_disp_sq = max_disp_sq.max(d);
+                        let class = usize::from(fast.get(s).copied().unwrap_or(false));
+                        max_disp_sq[class] = max_disp_sq[class].max(d);
                     }
                 }
                 (flagged, max_disp_sq)
             })
             .collect();
-        let max_disp_sq = chunks.iter().map(|c| c.1).fold(0.0, f64::max);
+        let max_disp_sq = chunks.iter().fold([0.0f64; 2], |m, c| [m[0].max(c.1[0]), m[1].max(c.1[1])]);
         let flagged: Vec<(usize, Removal)> = chunks.into_iter().flat_map(|c| c.0).collect();
-        if max_disp_sq == f64::INFINITY
+        if max_disp_sq.contains(&f64::INFINITY)
             && let Some(s) = (0..p.len()).find(|&s| {
                 !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite())
             })
@@ -501,9 +524,13 @@ impl Simulation {
             self.ws.needs_rebuild = true;
             return Ok(());
         }
-        let max_disp = max_disp_sq.sqrt();
         let sweep = self.ws.sweep_speed * (self.time - self.ws.built_at);
-        if 2.0 * max_disp > self.settings.skin || max_disp + sweep > self.settings.skin {
+        let skins = [self.settings.skin, FAST_SKIN_FACTOR * self.settings.skin];
+        let stale = max_disp_sq.iter().zip(skins).any(|(&d2, skin)| {
+            let disp = d2.sqrt();
+            2.0 * disp > skin || disp + sweep > skin
+        });
+        if stale {
             self.ws.needs_rebuild = true;
         }
         Ok(())
@@ -582,6 +609,8 @@ impl Simulation {
             self.particles.permute(&grid.order);
             grid.follow_permutation();
         }
+        self.ws.fast = self.fast_classes();
+        self.timers.fast_skin_rebuilds += u64::from(!self.ws.fast.is_empty());
         let reference = self.particles.position.clone();
         self.build_lists(&grid, &reference, &saved_pairs, &saved_walls);
         self.ws.reference = reference;
@@ -590,8 +619,29 @@ impl Simulation {
         self.ws.needs_rebuild = false;
     }
 
+    /// Which particles get the fast skin at this build (empty: none): those faster than
+    /// [`FAST_SPEED_FRACTION`] of the fastest, when they are at most [`MAX_FAST_FRACTION`] of all
+    /// and every periodic length leaves room for their wider cutoff.
+    fn fast_classes(&self) -> Vec<bool> {
+        let p = &self.particles;
+        let speed_sq: Vec<f64> = p.velocity.par_iter().map(|v| v.length_squared()).collect();
+        let threshold = FAST_SPEED_FRACTION * FAST_SPEED_FRACTION * speed_sq.iter().copied().fold(0.0, f64::max);
+        let fast: Vec<bool> = speed_sq.iter().map(|&v2| v2 > threshold).collect();
+        let count = fast.iter().filter(|&&f| f).count();
+        let r_max = p.radius.iter().copied().fold(0.0, f64::max);
+        let fast_cutoff = 2.0 * r_max + FAST_SKIN_FACTOR * self.settings.skin;
+        let domain = &self.settings.domain;
+        let lengths = domain.lengths();
+        let room = (0..3).all(|a| !domain.periodic[a] || lengths[a] > 2.0 * fast_cutoff);
+        if count == 0 || count as f64 > MAX_FAST_FRACTION * p.len() as f64 || !room {
+            return Vec::new();
+        }
+        fast
+    }
+
     /// Lists candidate pairs and particle–wall entries for particles at `positions` (binned in
-    /// `grid`) with the walls at their current poses, carrying over the saved histories.
+    /// `grid`) with the walls at their current poses, carrying over the saved histories. The
+    /// skins are those of [`Workspace::fast`].
     fn build_lists(
         &mut self,
         grid: &CellGrid,
@@ -599,10 +649,11 @@ impl Simulation {
         saved_pairs: &[SavedPair],
         saved_walls: &[SavedWallContact],
     ) {
-        let skin = self.settings.skin;
+        let skins =
+            Skins { slow: self.settings.skin, fast: FAST_SKIN_FACTOR * self.settings.skin, is_fast: &self.ws.fast };
         let domain = self.settings.domain;
         let p = &self.particles;
-        let pairs = pairs_from_grid(grid, positions, &p.radius, skin, &domain);
+        let pairs = pairs_from_grid(grid, positions, &p.radius, &skins, &domain);
         let order = IdOrder::of(&p.id);
         self.pairs.rebuild(&pairs, &p.id, &order, saved_pairs);
 
@@ -621,7 +672,7 @@ impl Simulation {
                             continue;
                         }
                         let mut near = false;
-                        wall.contacts_at(pose, *x, *radius, skin, |_| near = true);
+                        wall.contacts_at(pose, *x, *radius, skins.of(s), |_| near = true);
                         if near {
                             local.push((s as u32, w as u16));
                         }
@@ -654,6 +705,7 @@ impl Simulation {
             needs_rebuild: self.ws.needs_rebuild,
             rebuilds_since_sort: self.ws.rebuilds_since_sort,
             pending_removal: self.ws.pending_removal.clone(),
+            fast_at_build: self.ws.fast.clone(),
         }
     }
 
@@ -670,6 +722,7 @@ impl Simulation {
         self.ws.needs_rebuild = s.needs_rebuild;
         self.ws.rebuilds_since_sort = s.rebuilds_since_sort;
         self.ws.pending_removal = s.pending_removal;
+        self.ws.fast = s.fast_at_build;
         self.ws.carried = None;
         if s.needs_rebuild || self.ws.reference.len() != self.particles.len() {
             self.ws.needs_rebuild = true;

@@ -23,6 +23,9 @@ pub struct StageTimers {
     pub bookkeeping: f64,
     /// Number of neighbour-list rebuilds.
     pub rebuilds: u64,
+    /// Of those, the rebuilds at which some particles got the wider skin of the fast ones
+    /// ([`crate::simulation::FAST_SKIN_FACTOR`]).
+    pub fast_skin_rebuilds: u64,
 }
 
 impl StageTimers {

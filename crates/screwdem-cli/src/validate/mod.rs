@@ -201,7 +201,7 @@ const CHECKS: &[CheckDef] = &[
         name: "repose",
         quick: true,
         full: true,
-        summary: "angle of repose of the pellets by column collapse (and, in the full suite, a fixed funnel)",
+        summary: "angle of repose of the pellets by column collapse (and, in the full suite, a poured heap)",
         run: check_repose,
     },
     CheckDef {

@@ -360,13 +360,22 @@ fn at_rest_row(label: &str, summary: &Value, pellets: usize) -> Row {
 
 /// Height (m) of the funnel's orifice plane in `repose-funnel.toml` (the bin floor's lowest
 /// edge); the heap is the pellets below it.
-const FUNNEL_ORIFICE_HEIGHT: f64 = 0.0315;
+const FUNNEL_ORIFICE_HEIGHT: f64 = 0.0415;
 
 pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
     let mut s = Section::new(
         "repose",
         "Angle of repose of the pellets",
-        "Column collapse (quick and full suite): 2000 of the paper's pellets (3 mm HDPE, μ = 0.29 pellet–pellet,          K1 = 375 N/m, e = 0.5) settle in a 30 mm tube on a rough base (a layer of frozen pellets); the tube vanishes          at 0.5 s and the column slumps into a heap. Fixed funnel (full suite): 3500 pellets pour from a          flat-bottomed bin through an 18 mm orifice 30 mm above a rough base until the heap's apex reaches the          orifice and the flow chokes. The heap surface is the highest pellet top per radial bin (3 mm) and 45°          sector, averaged over the sectors; the angle is the slope of a straight-line fit of the surface between          15 % and 85 % of the heap's height above its foot (the single layer of pellets spread over the base around          it). Reference: the paper (§2.5) says μ = 0.29 \"corresponds to an angle of repose of about 16°\" (it          does not say how that was measured). No rolling resistance, as in the paper.",
+        "Column collapse (quick and full suite): 2000 of the paper's pellets (3 mm HDPE, μ = 0.29 \
+         pellet–pellet, K1 = 375 N/m, e = 0.5) settle in a 30 mm tube on a rough base (a layer of frozen \
+         pellets); the tube vanishes at 0.5 s and the column slumps into a heap. Poured heap (full suite): \
+         2500 pellets pour from a flat-bottomed bin through an 18 mm orifice 40 mm above a rough base until \
+         the bin is empty, and the heap comes to rest below the orifice. The heap surface is the highest \
+         pellet top per radial bin (3 mm) and 45° sector, averaged over the sectors; the angle is the slope \
+         of a straight-line fit of the surface between 15 % and 85 % of the heap's height above its foot (the \
+         single layer of pellets spread over the base around it). Reference: the paper (§2.5) says μ = 0.29 \
+         \"corresponds to an angle of repose of about 16°\" (it does not say how that was measured; 16.2° is \
+         atan 0.29, the friction angle). No rolling resistance, as in the paper.",
     );
     let name = "repose";
     s.runs.push(name.into());
@@ -386,21 +395,23 @@ pub(super) fn check_repose(ctx: &mut Ctx) -> Result<Section, String> {
         });
         match funnel {
             Ok((summary, funnel)) => {
-                s.rows.push(repose_row("angle of repose, fixed funnel", &funnel));
-                s.rows.push(at_rest_row("funnel heap at rest at the end", &summary, funnel.pellets));
+                s.rows.push(repose_row("angle of repose, poured heap", &funnel));
+                s.rows.push(at_rest_row("poured heap at rest at the end", &summary, funnel.pellets));
                 if let (Some(a), Some(b)) = (funnel.angle(), collapse.angle()) {
                     s.rows.push(
-                        Row::new("fixed funnel − column collapse", "poured heaps stand steeper", "—")
+                        Row::new("poured heap − column collapse", "poured heaps stand steeper", "—")
                             .ours(format!("{:+.1}°", a - b))
                             .verdict(Verdict::Info),
                     );
                 }
-                if let Some(f) = heap_plot(ctx, "repose_funnel", "Heap surface (fixed funnel, 3500 pellets)", &funnel) {
-                    s.figures.push((f, "The fixed-funnel heap's surface, its fitted slope and a 16° line.".into()));
+                if let Some(f) =
+                    heap_plot(ctx, "repose_funnel", "Heap surface (poured from a funnel, 2500 pellets)", &funnel)
+                {
+                    s.figures.push((f, "The poured heap's surface, its fitted slope and a 16° line.".into()));
                 }
             }
             Err(e) => s.rows.push(
-                Row::new("angle of repose, fixed funnel", "about 16°", "Moysey & Thompson 2005, §2.5")
+                Row::new("angle of repose, poured heap", "about 16°", "Moysey & Thompson 2005, §2.5")
                     .ours(format!("not measured: {e}")),
             ),
         }

@@ -4,7 +4,7 @@ use proptest::array::uniform3;
 use proptest::prelude::*;
 use screwdem::DVec3;
 use screwdem::domain::Domain;
-use screwdem::neighbor::{brute_force_pairs, cell_list_pairs};
+use screwdem::neighbor::{Skins, brute_force_pairs, cell_list_pairs};
 
 /// A random neighbour-search problem.
 #[derive(Clone, Debug)]
@@ -12,15 +12,19 @@ struct Problem {
     positions: Vec<DVec3>,
     radii: Vec<f64>,
     skin: f64,
+    /// The fast particles' skin.
+    fast_skin: f64,
+    is_fast: Vec<bool>,
     domain: Domain,
 }
 
 /// Random axes periodic or not; polydisperse radii (size ratio up to 1 : 3.3); a skin of 0 to
-/// R_max/2; box edges 2.05 to 12 times the largest pair cutoff 2·R_max + skin (the engine
-/// requires periodic lengths above twice the cutoff); the box corner anywhere; points anywhere
-/// in the box, up to one skin outside it along periodic axes (positions are wrapped only at
-/// rebuilds) and up to 10 % of the box outside it along the others; 0 to 2,500 points, so
-/// sparse grids (coarsened), dense ones and several parallel chunks all occur.
+/// R_max/2, and 1 to 3.5 times that for the fast particles (none, a few or up to half of them);
+/// box edges 2.05 to 12 times the largest pair cutoff 2·R_max + fast skin (the engine requires
+/// periodic lengths above twice the cutoff); the box corner anywhere; points anywhere in the box,
+/// up to one skin outside it along periodic axes (positions are wrapped only at rebuilds) and up
+/// to 10 % of the box outside it along the others; 0 to 2,500 points, so sparse grids
+/// (coarsened), dense ones and several parallel chunks all occur.
 fn problem() -> impl Strategy<Value = Problem> {
     (
         any::<[bool; 3]>(),
@@ -29,18 +33,20 @@ fn problem() -> impl Strategy<Value = Problem> {
         0.0..0.5f64,
         uniform3(2.05..12.0f64),
         uniform3(-5.0..5.0f64),
-        prop::collection::vec((uniform3(-0.1..1.1f64), 0.3..1.0f64), 0..2500),
+        prop::collection::vec((uniform3(-0.1..1.1f64), 0.3..1.0f64, 0.0..1.0f64), 0..2500),
+        (1.0..3.5f64, prop_oneof![Just(0.0), 0.0..0.05f64, 0.0..0.5f64]),
     )
-        .prop_map(|(periodic, bounded, r_max, skin_ratio, edges, corner, points)| {
+        .prop_map(|(periodic, bounded, r_max, skin_ratio, edges, corner, points, (fast_factor, fast_share))| {
             let skin = skin_ratio * r_max;
-            let cutoff = 2.0 * r_max + skin;
+            let fast_skin = fast_factor * skin;
+            let cutoff = 2.0 * r_max + fast_skin;
             let lo = DVec3::from_array(corner) * cutoff;
             let len = DVec3::from_array(edges) * cutoff;
             let bounded = bounded || periodic.iter().any(|&p| p);
             let domain = Domain { bounds: bounded.then_some((lo, lo + len)), periodic };
             let positions = points
                 .iter()
-                .map(|(f, _)| {
+                .map(|(f, _, _)| {
                     let mut x = DVec3::ZERO;
                     for a in 0..3 {
                         let offset = f[a] * len[a];
@@ -49,8 +55,9 @@ fn problem() -> impl Strategy<Value = Problem> {
                     x
                 })
                 .collect();
-            let radii = points.iter().map(|(_, r)| r * r_max).collect();
-            Problem { positions, radii, skin, domain }
+            let radii = points.iter().map(|(_, r, _)| r * r_max).collect();
+            let is_fast = points.iter().map(|(_, _, u)| *u < fast_share).collect();
+            Problem { positions, radii, skin, fast_skin, is_fast, domain }
         })
 }
 
@@ -58,19 +65,21 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
     /// `cell_list_pairs` returns exactly the pairs (i < j, each once) whose minimum-image centre
-    /// distance is below R_i + R_j + skin, i.e. the same sorted set as `brute_force_pairs`.
+    /// distance is below R_i + R_j + (s_i + s_j)/2, in order of i and then j, i.e. the same
+    /// sorted list as `brute_force_pairs`.
     #[test]
     fn cell_list_equals_brute_force(problem in problem()) {
-        let Problem { positions, radii, skin, domain } = &problem;
-        let mut fast = cell_list_pairs(positions, radii, *skin, domain);
-        let mut slow = brute_force_pairs(positions, radii, *skin, domain);
-        prop_assert!(fast.iter().all(|&(i, j)| i < j), "pairs must be ordered i < j");
-        fast.sort_unstable();
-        let before = fast.len();
-        fast.dedup();
-        prop_assert_eq!(before, fast.len(), "duplicate pairs");
-        slow.sort_unstable();
-        prop_assert_eq!(fast, slow);
+        let Problem { positions, radii, skin, fast_skin, is_fast, domain } = &problem;
+        let skins = Skins { slow: *skin, fast: *fast_skin, is_fast };
+        let cells = cell_list_pairs(positions, radii, &skins, domain);
+        let mut oracle = brute_force_pairs(positions, radii, &skins, domain);
+        prop_assert!(cells.iter().all(|&(i, j)| i < j), "pairs must be ordered i < j");
+        prop_assert!(cells.is_sorted(), "pairs must come in order of i, then j");
+        let mut unique = cells.clone();
+        unique.dedup();
+        prop_assert_eq!(unique.len(), cells.len(), "duplicate pairs");
+        oracle.sort_unstable();
+        prop_assert_eq!(cells, oracle);
     }
 }
 

@@ -1,7 +1,15 @@
-//! Linked-cell search with cells at least as wide as the largest pair cutoff 2·R_max + skin.
+//! Linked-cell search with cells at least as wide as the largest pair cutoff of the slow
+//! particles, 2·R_max + skin.
 //!
 //! Polydisperse beds are handled by sizing cells for the largest pair; for the size ratios of
 //! pellet feeds (≤ 3) that costs little. Cells wider than needed keep the 27-cell stencil exact.
+//!
+//! A few fast particles (falling from a feeder, leaving through a sink) would otherwise set the
+//! life of the whole list. They get a wider skin ([`Skins`]): a pair's cutoff is
+//! R_i + R_j + (s_i + s_j)/2, so the list stays valid while every particle has moved less than
+//! half its own skin. Slow particles scan the 27 cells around theirs for slow partners; each fast
+//! particle scans as many cells as its wider cutoff needs (5 × 5 × 5 for twice the skin) and
+//! lists all its pairs with slow particles and those with higher-numbered fast ones.
 
 use crate::domain::Domain;
 use glam::DVec3;
@@ -106,14 +114,16 @@ impl CellGrid {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
 
-    /// The distinct cells of the 3×3×3 block around cell `cell` (wrapping along periodic axes).
-    fn stencil(&self, cell: usize, out: &mut Vec<usize>) {
+    /// The distinct cells of the (2·reach + 1)³ block around cell `cell` (wrapping along
+    /// periodic axes).
+    fn stencil(&self, cell: usize, reach: isize, out: &mut Vec<usize>) {
         out.clear();
         let x = cell % self.dims[0];
         let y = (cell / self.dims[0]) % self.dims[1];
         let z = cell / (self.dims[0] * self.dims[1]);
-        // Wrapping can only list a cell twice along a periodic axis of fewer than 3 cells.
-        let may_repeat = (0..3).any(|a| self.periodic[a] && self.dims[a] < 3);
+        // Wrapping can only list a cell twice along a periodic axis of fewer than 2·reach + 1
+        // cells.
+        let may_repeat = (0..3).any(|a| self.periodic[a] && (self.dims[a] as isize) < 2 * reach + 1);
         let wrap = |v: isize, a: usize| -> Option<usize> {
             let n = self.dims[a] as isize;
             if self.periodic[a] {
@@ -124,11 +134,11 @@ impl CellGrid {
                 None
             }
         };
-        for dz in -1..=1 {
+        for dz in -reach..=reach {
             let Some(cz) = wrap(z as isize + dz, 2) else { continue };
-            for dy in -1..=1 {
+            for dy in -reach..=reach {
                 let Some(cy) = wrap(y as isize + dy, 1) else { continue };
-                for dx in -1..=1 {
+                for dx in -reach..=reach {
                     let Some(cx) = wrap(x as isize + dx, 0) else { continue };
                     let c = (cz * self.dims[1] + cy) * self.dims[0] + cx;
                     if !may_repeat || !out.contains(&c) {
@@ -150,59 +160,127 @@ impl CellGrid {
     pub fn dims(&self) -> [usize; 3] {
         self.dims
     }
+
+    /// Cells a search of radius `cutoff` (m) must reach on each side (cells at least
+    /// `cutoff` wide: 1).
+    fn reach(&self, cutoff: f64) -> isize {
+        let narrowest = self.cell_size.min_element();
+        ((cutoff / narrowest).ceil() as isize).max(1)
+    }
 }
 
-/// Candidate pairs (i < j) with centre distance below R_i + R_j + skin, grouped by i in
-/// ascending order. Deterministic for any thread count.
-pub fn cell_list_pairs(positions: &[DVec3], radii: &[f64], skin: f64, domain: &Domain) -> Vec<(u32, u32)> {
+/// The Verlet skin of each particle: `slow` (m) for most, `fast` (m, ≥ `slow`) for those
+/// flagged in `is_fast` (none when it is empty).
+#[derive(Clone, Copy, Debug)]
+pub struct Skins<'a> {
+    pub slow: f64,
+    pub fast: f64,
+    pub is_fast: &'a [bool],
+}
+
+impl Skins<'_> {
+    /// The same skin for every particle.
+    pub fn uniform(skin: f64) -> Self {
+        Skins { slow: skin, fast: skin, is_fast: &[] }
+    }
+
+    /// Whether particle slot `s` has the fast skin.
+    #[inline]
+    pub fn fast_at(&self, s: usize) -> bool {
+        self.is_fast.get(s).copied().unwrap_or(false)
+    }
+
+    /// Skin (m) of particle slot `s`.
+    #[inline]
+    pub fn of(&self, s: usize) -> f64 {
+        if self.fast_at(s) { self.fast } else { self.slow }
+    }
+}
+
+/// Candidate pairs (i < j) with centre distance below R_i + R_j + (s_i + s_j)/2 (s: the
+/// particles' skins), grouped by i in ascending order, j ascending within. Deterministic for any
+/// thread count.
+pub fn cell_list_pairs(positions: &[DVec3], radii: &[f64], skins: &Skins, domain: &Domain) -> Vec<(u32, u32)> {
     let r_max = radii.iter().copied().fold(0.0, f64::max);
-    let grid = CellGrid::build(positions, 2.0 * r_max + skin, domain);
-    pairs_from_grid(&grid, positions, radii, skin, domain)
+    let grid = CellGrid::build(positions, 2.0 * r_max + skins.slow, domain);
+    pairs_from_grid(&grid, positions, radii, skins, domain)
 }
 
-/// Candidate pairs from an already built grid.
+/// Candidate pairs from an already built grid (cells at least 2·R_max + `skins.slow` wide).
 pub fn pairs_from_grid(
     grid: &CellGrid,
     positions: &[DVec3],
     radii: &[f64],
-    skin: f64,
+    skins: &Skins,
     domain: &Domain,
 ) -> Vec<(u32, u32)> {
     const CHUNK: usize = 1024;
     let n = positions.len();
-    let chunks: Vec<Vec<(u32, u32)>> = (0..n.div_ceil(CHUNK))
+    let r_max = radii.iter().copied().fold(0.0, f64::max);
+    let fast_reach = grid.reach(2.0 * r_max + skins.fast);
+    let near = |i: usize, j: usize| {
+        let cutoff = radii[i] + radii[j] + 0.5 * (skins.of(i) + skins.of(j));
+        domain.minimum_image(positions[i] - positions[j]).length_squared() < cutoff * cutoff
+    };
+    // Per chunk: the pairs of its slow particles (in order) and those its fast ones found.
+    let chunks: Vec<(Vec<(u32, u32)>, Vec<(u32, u32)>)> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|chunk| {
-            let mut local = Vec::new();
+            let (mut local, mut from_fast) = (Vec::new(), Vec::new());
             let mut stencil = Vec::with_capacity(27);
+            let mut wide = Vec::new();
             let mut found = Vec::new();
             let mut stencil_of = usize::MAX;
             for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
-                // Particles sorted by cell share their stencil with the previous one.
                 let cell = grid.cell_of[i] as usize;
+                if skins.fast_at(i) {
+                    grid.stencil(cell, fast_reach, &mut wide);
+                    for &c in &wide {
+                        for &j in &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize] {
+                            let j = j as usize;
+                            let listed_here = if skins.fast_at(j) { j > i } else { j != i };
+                            if listed_here && near(i, j) {
+                                from_fast.push((i.min(j) as u32, i.max(j) as u32));
+                            }
+                        }
+                    }
+                    continue;
+                }
+                // Particles sorted by cell share their stencil with the previous one.
                 if cell != stencil_of {
-                    grid.stencil(cell, &mut stencil);
+                    grid.stencil(cell, 1, &mut stencil);
                     stencil_of = cell;
                 }
                 found.clear();
                 for &c in &stencil {
                     let members = &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
                     for &j in members {
-                        if (j as usize) <= i {
-                            continue;
-                        }
-                        let cutoff = radii[i] + radii[j as usize] + skin;
-                        let d = domain.minimum_image(positions[i] - positions[j as usize]);
-                        if d.length_squared() < cutoff * cutoff {
-                            found.push(j);
+                        let j = j as usize;
+                        if j > i && !skins.fast_at(j) && near(i, j) {
+                            found.push(j as u32);
                         }
                     }
                 }
                 found.sort_unstable();
                 local.extend(found.iter().map(|&j| (i as u32, j)));
             }
-            local
+            (local, from_fast)
         })
         .collect();
-    chunks.concat()
+    let mut from_fast: Vec<(u32, u32)> = chunks.iter().flat_map(|c| c.1.iter().copied()).collect();
+    let slow: Vec<(u32, u32)> = chunks.into_iter().flat_map(|c| c.0).collect();
+    if from_fast.is_empty() {
+        return slow;
+    }
+    // Each pair with a fast particle was found once (by the fast one, or by the lower-numbered
+    // of two fast ones); merge them into the ordered list.
+    from_fast.sort_unstable();
+    let mut merged = Vec::with_capacity(slow.len() + from_fast.len());
+    let (mut a, mut b) = (slow.into_iter().peekable(), from_fast.into_iter().peekable());
+    while let (Some(x), Some(y)) = (a.peek(), b.peek()) {
+        merged.push(if x < y { a.next() } else { b.next() }.expect("peeked"));
+    }
+    merged.extend(a);
+    merged.extend(b);
+    merged
 }
