@@ -480,7 +480,8 @@ impl Simulation {
         let n = p.len();
         // Per chunk: the flagged particles and the largest squared displacements of the slow
         // and of the fast particles.
-        let chunks: Vec<(Vec<(usize, Removal)>, [f64; 2])> = (0..n.div_ceil(CHUNK))
+        type ChunkScan = (Vec<(usize, Removal)>, [f64; 2]);
+        let chunks: Vec<ChunkScan> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|chunk| {
                 let mut flagged = Vec::new();

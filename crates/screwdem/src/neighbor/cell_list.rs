@@ -223,7 +223,8 @@ pub fn pairs_from_grid(
         domain.minimum_image(positions[i] - positions[j]).length_squared() < cutoff * cutoff
     };
     // Per chunk: the pairs of its slow particles (in order) and those its fast ones found.
-    let chunks: Vec<(Vec<(u32, u32)>, Vec<(u32, u32)>)> = (0..n.div_ceil(CHUNK))
+    type ChunkPairs = (Vec<(u32, u32)>, Vec<(u32, u32)>);
+    let chunks: Vec<ChunkPairs> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|chunk| {
             let (mut local, mut from_fast) = (Vec::new(), Vec::new());
