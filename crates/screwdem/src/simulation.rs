@@ -12,8 +12,8 @@
 //!    leapfrog step: v(t+Δt/2) = v(t−Δt/2) + F(t)/m·Δt, x(t+Δt) = x(t) + v(t+Δt/2)·Δt, and the
 //!    same for ω with torque over I;
 //! 5. **bookkeeping**: advance time, flag particles in sinks or outside the domain, check for
-//!    non-finite values. Particles in a sink are removed by the next rebuild (forced within
-//!    [`SINK_REMOVAL_EVERY`] steps), escaped ones at once.
+//!    non-finite values. Particles in a sink are removed by the next rebuild (forced once the
+//!    list is [`SINK_REMOVAL_EVERY`] steps old), escaped ones at once.
 
 use crate::contact::LawTable;
 use crate::contact::heat::HeatModel;
@@ -69,7 +69,8 @@ pub struct Counts {
     pub escapes: Vec<Escape>,
 }
 
-/// Sink removals wait at most this many steps for a neighbour rebuild (see `bookkeeping`).
+/// Sink removals wait for the next neighbour rebuild, forced once the list is this many steps
+/// old (see `bookkeeping`).
 pub const SINK_REMOVAL_EVERY: u64 = 50;
 
 /// Skin of the fast particles as a multiple of [`Settings::skin`]. A list lives until some
@@ -515,11 +516,13 @@ impl Simulation {
             return Err(StepError::NonFinite { id: p.id[s], time: self.time });
         }
         // Particles in a sink have left the machine: they stay in the simulation until the next
-        // rebuild removes them, at the latest at the next multiple of `SINK_REMOVAL_EVERY`
-        // steps, so that a steady discharge does not force a rebuild every few steps. An escaped
-        // particle forces one at once.
+        // rebuild removes them, forced once the list is `SINK_REMOVAL_EVERY` steps old, so that
+        // a steady discharge neither forces a rebuild every few steps nor breaks the rhythm of
+        // the rebuilds the displacements call for (a list that lives longer than that sees no
+        // forced rebuild). An escaped particle forces one at once.
         let escaped = flagged.iter().any(|(_, why)| *why == Removal::Escaped);
-        let removal_due = !flagged.is_empty() && (escaped || self.steps.is_multiple_of(SINK_REMOVAL_EVERY));
+        let list_age = ((self.time - self.ws.built_at) / self.settings.dt).round() as u64;
+        let removal_due = !flagged.is_empty() && (escaped || list_age >= SINK_REMOVAL_EVERY);
         self.ws.pending_removal = flagged;
         if removal_due {
             self.ws.needs_rebuild = true;

@@ -1,6 +1,6 @@
 //! Sinks: a particle whose centre enters a sink region is removed within
-//! `SINK_REMOVAL_EVERY` steps (by the next neighbour rebuild), never before it enters, and the
-//! mass balance holds at every step.
+//! `SINK_REMOVAL_EVERY` steps (by the next neighbour rebuild, forced once the list is that old),
+//! never before it enters, and the mass balance holds at every step.
 
 use crate::common::*;
 use screwdem::particles::Particles;
