@@ -8,7 +8,8 @@
 //! - barrel pressure: transducer patches at the top of the barrel, the pellets' normal force
 //!   over the patch area ([`screwdem::measure::pressure`]), binned by the cross-channel position
 //!   of the channel under the patch centre (axial, as the paper presents its Fig. 5; samples
-//!   with the flight under the centre are not binned);
+//!   with the flight under the centre are not binned), for the main face diameter and each
+//!   compared one (`pressure.compare_diameters`) at the same samples;
 //! - temperature field: the temperature slab binned by x* × y*;
 //! - fill degree: the pellet volume inside the barrel bore per axial bin over the bin's channel
 //!   volume (the channel cross-section times the bin length);
