@@ -207,6 +207,10 @@ fn resume_continues_bit_for_bit() {
     let rebuilds = |dir: &Path| summary(dir)["stages_s"]["rebuilds"].as_u64().unwrap();
     let (straight, resumed) = (rebuilds(&whole), rebuilds(&halves));
     assert_eq!(resumed, straight, "neighbour rebuilds of the straight and the resumed run");
+    // The discharge's fastest pellets get the wider skin at some rebuilds, so the lists rebuilt
+    // on resume depend on the saved skin classes too.
+    let fast = summary(&whole)["stages_s"]["fast_skin_rebuilds"].as_u64().unwrap();
+    assert!(fast > 0 && fast < straight, "{fast} of {straight} rebuilds with fast skins");
     let first = dir.path().join("first");
     let o = Command::new(env!("CARGO_BIN_EXE_screwdem")).args(short_hopper(&first, "0.25")).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
