@@ -348,7 +348,7 @@ impl Ctx {
         let sets = sets.as_slice();
         let stamp = serde_json::json!({ "version": env!("CARGO_PKG_VERSION"), "case": name, "sets": sets });
         if self.reuse
-            && let Some(v) = reusable(&dir, &stamp)
+            && let Some(v) = reusable(&dir, &stamp, apply_overrides(name, base, sets).ok().as_deref())
         {
             eprintln!("validate: case `{name}` reused from {}", dir.display());
             self.cases.push(CaseRecord {
@@ -442,10 +442,11 @@ impl Ctx {
 }
 
 /// The summary of a finished case in `dir` that ran with exactly `stamp` (same version, case
-/// and overrides), for `--reuse`.
-fn reusable(dir: &Path, stamp: &Value) -> Option<Value> {
+/// and overrides) and exactly the scenario `text` (a suite scenario edited within a version is
+/// a different case), for `--reuse`.
+fn reusable(dir: &Path, stamp: &Value, text: Option<&str>) -> Option<Value> {
     let recorded: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("validate-case.json")).ok()?).ok()?;
-    if &recorded != stamp {
+    if &recorded != stamp || std::fs::read_to_string(dir.join("scenario.toml")).ok().as_deref() != Some(text?) {
         return None;
     }
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()

@@ -63,6 +63,14 @@ fn shortened_screw_section_runs_and_reports() {
     let again = section(&reuse);
     assert!(again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("case `screw-section` reused"));
+    // A case whose scenario text is not the one the suite would run now is run again.
+    let recorded = out.join("runs/screw-section/scenario.toml");
+    let text = std::fs::read_to_string(&recorded).unwrap();
+    std::fs::write(&recorded, format!("{text}# edited\n")).unwrap();
+    let edited = section(&reuse);
+    assert!(edited.status.success());
+    assert!(!String::from_utf8_lossy(&edited.stderr).contains("reused"), "{}", String::from_utf8_lossy(&edited.stderr));
+    assert_eq!(std::fs::read_to_string(&recorded).unwrap(), text, "run again with the suite's scenario");
     assert_eq!(
         std::fs::read_to_string(out.join("validation.md"))
             .unwrap()
