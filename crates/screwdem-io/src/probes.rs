@@ -618,6 +618,17 @@ pub struct DepthProfile {
     pub barrel_to_root_angular_speed: Option<f64>,
 }
 
+/// A profile table row: the bin's position, each component's mean and standard deviation, and
+/// the samples.
+fn moments_row(at: f64, bin: &[Moments]) -> Vec<f64> {
+    let mut row = vec![at];
+    for m in bin {
+        row.extend([m.mean, m.std().unwrap_or(0.0)]);
+    }
+    row.push(bin[0].count as f64);
+    row
+}
+
 fn centres(n: usize) -> Vec<f64> {
     (0..n).map(|k| (k as f64 + 0.5) / n as f64).collect()
 }
@@ -650,15 +661,8 @@ impl ProbeGeometry<'_> {
             "screw_down_std",
             "samples",
         ]);
-        for (x, b) in vx.iter().zip(&state.velocity) {
-            if b[0].count > 0 {
-                let mut row = vec![*x];
-                for m in b {
-                    row.extend([m.mean, m.std().unwrap_or(0.0)]);
-                }
-                row.push(b[0].count as f64);
-                table.push(row);
-            }
+        for (x, b) in vx.iter().zip(&state.velocity).filter(|(_, b)| b[0].count > 0) {
+            table.push(moments_row(*x, b));
         }
         table.write(&dir.join("velocity.csv"))?;
         if vel_samples > 0 {
@@ -813,12 +817,7 @@ impl ProbeGeometry<'_> {
             "samples",
         ]);
         for (y, b) in y_bins.iter().zip(&state.depth).filter(|(_, b)| b[0].count > 0) {
-            let mut row = vec![*y];
-            for m in b {
-                row.extend([m.mean, m.std().unwrap_or(0.0)]);
-            }
-            row.push(b[0].count as f64);
-            table.push(row);
+            table.push(moments_row(*y, b));
         }
         table.write(&dir.join("depth.csv"))?;
         let column = |c: usize| Profile::of(state.depth.iter().map(|b| &b[c]));

@@ -257,7 +257,12 @@ pub fn pairs_from_grid(
                     let members = &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
                     for &j in members {
                         let j = j as usize;
-                        if j > i && !skins.fast_at(j) && near(i, j) {
+                        if j <= i || skins.fast_at(j) {
+                            continue;
+                        }
+                        // Both slow: (s_i + s_j)/2 is the slow skin itself.
+                        let cutoff = radii[i] + radii[j] + skins.slow;
+                        if domain.minimum_image(positions[i] - positions[j]).length_squared() < cutoff * cutoff {
                             found.push(j as u32);
                         }
                     }
