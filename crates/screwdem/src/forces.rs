@@ -12,15 +12,16 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 /// What the pair kernel reads of one particle: loaded once for body i of a run of pairs, and for
-/// body j only once the pair is found touching.
+/// body j only once the pair is found touching. The temperatures are read through `slot` only
+/// when heat is conducted.
 #[derive(Clone, Copy)]
 struct Body {
+    slot: usize,
     position: DVec3,
     velocity: DVec3,
     angular_velocity: DVec3,
     radius: f64,
     mass: f64,
-    temperature: f64,
     material: u16,
     frozen: bool,
 }
@@ -29,12 +30,12 @@ impl Body {
     #[inline(always)]
     fn of(p: &Particles, s: usize) -> Self {
         Self {
+            slot: s,
             position: p.position[s],
             velocity: p.velocity[s],
             angular_velocity: p.angular_velocity[s],
             radius: p.radius[s],
             mass: p.mass[s],
-            temperature: p.temperature[s],
             material: p.material[s],
             frozen: p.frozen[s],
         }
@@ -158,7 +159,7 @@ fn evaluate_pair(
     let n_cross_ft = n.cross(f.tangential);
     let heat = heat.map_or(0.0, |h| {
         let radius = h.pair_radius(i.radius, j.radius, dist);
-        h.pair_conductance(i.material, j.material, radius) * (j.temperature - i.temperature)
+        h.pair_conductance(i.material, j.material, radius) * (p.temperature[b] - p.temperature[i.slot])
     });
     Some((PairOutput { force: f.total(n), torque_j: -lever_j * n_cross_ft, heat }, -lever_i * n_cross_ft))
 }

@@ -66,7 +66,7 @@ impl ContactLaw {
     ///
     /// The stored tangential vector is first rotated into the current tangent plane keeping its
     /// length; the slip increment is the tangential relative velocity times `dt`.
-    #[inline]
+    #[inline(always)]
     pub fn evaluate(&self, c: &ContactPoint, history: &mut ContactHistory, dt: f64) -> ContactForce {
         let n = c.normal;
         let approach_speed = -c.relative_velocity.dot(n);
