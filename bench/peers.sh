@@ -40,7 +40,9 @@ bin="$(cd "$target_dir/release" && pwd)/screwdem"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), load $(cut -d' ' -f1-3 /proc/loadavg)"
-echo "peers: $(lmp -h 2>/dev/null | grep -m1 -o 'LAMMPS ([^)]*)' || echo LAMMPS), $(echo | liggghts -log none 2>/dev/null | grep -m1 -o 'LIGGGHTS-PUBLIC [0-9.]*' || echo LIGGGHTS)"
+lammps_banner="$(echo | lmp -log none 2>/dev/null || true)"
+liggghts_banner="$(echo | liggghts -log none 2>/dev/null || true)"
+echo "peers: $(grep -m1 -o 'LAMMPS ([^)]*)' <<<"$lammps_banner" || echo LAMMPS), $(grep -m1 -o 'LIGGGHTS-PUBLIC [0-9.]*' <<<"$liggghts_banner" || echo LIGGGHTS)"
 
 # Rate of a LAMMPS/LIGGGHTS log: atoms x steps / loop time.
 peer_rate() {
