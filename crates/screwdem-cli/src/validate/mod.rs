@@ -347,8 +347,10 @@ impl Ctx {
         let sets: Vec<String> = sets.iter().chain(&self.sets).cloned().collect();
         let sets = sets.as_slice();
         let stamp = serde_json::json!({ "version": env!("CARGO_PKG_VERSION"), "case": name, "sets": sets });
+        let text = apply_overrides(name, base, sets).map_err(|e| format!("`{}`: {}", e.key, e.message));
         if self.reuse
-            && let Some(v) = reusable(&dir, &stamp, apply_overrides(name, base, sets).ok().as_deref())
+            && let Ok(text) = &text
+            && let Some(v) = reusable(&dir, &stamp, text)
         {
             eprintln!("validate: case `{name}` reused from {}", dir.display());
             self.cases.push(CaseRecord {
@@ -369,7 +371,7 @@ impl Ctx {
         let started = Instant::now();
         eprintln!("validate: case `{name}` {}", sets.join(" "));
         let result = (|| -> Result<Value, String> {
-            let text = apply_overrides(name, base, sets).map_err(|e| format!("`{}`: {}", e.key, e.message))?;
+            let text = text?;
             let scenario = Scenario::parse(name, &text).map_err(|e| format!("`{}`: {}", e.key, e.message))?;
             let opts = RunOptions {
                 out_dir: dir.clone(),
@@ -381,7 +383,7 @@ impl Ctx {
             // written, no summary yet) continues bit for bit from its last checkpoint; one that
             // finished and was rejected (lost pellets) runs again.
             let unfinished = self.reuse
-                && std::fs::read_to_string(dir.join("scenario.toml")).is_ok_and(|t| t == text)
+                && ran_scenario(&dir, &text)
                 && dir.join("checkpoints").is_dir()
                 && !dir.join("summary.json").exists();
             let outcome = if unfinished {
@@ -444,12 +446,17 @@ impl Ctx {
 /// The summary of a finished case in `dir` that ran with exactly `stamp` (same version, case
 /// and overrides) and exactly the scenario `text` (a suite scenario edited within a version is
 /// a different case), for `--reuse`.
-fn reusable(dir: &Path, stamp: &Value, text: Option<&str>) -> Option<Value> {
+fn reusable(dir: &Path, stamp: &Value, text: &str) -> Option<Value> {
     let recorded: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("validate-case.json")).ok()?).ok()?;
-    if &recorded != stamp || std::fs::read_to_string(dir.join("scenario.toml")).ok().as_deref() != Some(text?) {
+    if &recorded != stamp || !ran_scenario(dir, text) {
         return None;
     }
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()
+}
+
+/// Whether the run in `dir` was made from exactly the scenario `text` (its `scenario.toml`).
+fn ran_scenario(dir: &Path, text: &str) -> bool {
+    std::fs::read_to_string(dir.join("scenario.toml")).is_ok_and(|t| t == text)
 }
 
 /// Progress lines at most every 20 s of wall time.
