@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 /// Magic bytes; the last one is the format number, raised whenever the payload's layout changes
 /// (formats up to 9 wrote it as an ASCII digit, later ones as the number itself).
-const MAGIC: &[u8; 12] = b"SCRWDEMCKPT\x0a";
+const MAGIC: &[u8; 12] = b"SCRWDEMCKPT\x0b";
 /// How many checkpoints are kept.
 pub const KEEP: usize = 2;
 /// Folder of the checkpoints inside a run's output folder.
@@ -21,6 +21,8 @@ pub const FOLDER: &str = "checkpoints";
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DriverState {
     pub stats: CsvTable,
+    /// `walls.csv`: the load on every wall, one row per stats row.
+    pub walls: CsvTable,
     pub trajectory: CsvTable,
     /// (time, relative file) of every ParaView frame written.
     pub frames: Vec<(f64, String)>,

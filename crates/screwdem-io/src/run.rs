@@ -3,6 +3,7 @@
 //! Output folder contents:
 //! - `scenario.toml`: the scenario as run (after `--set` overrides);
 //! - `stats.csv`: one row per output interval (time, counts, energies, contacts);
+//! - `walls.csv`: at the same times, the force and torque the particles exert on each wall;
 //! - `trajectory.csv`: tracked particles, when `output.trajectory` is set;
 //! - `vtk/particles_NNNNN.vtp` and `particles.pvd`: ParaView frames, when `output.vtk` is set;
 //! - `summary.json`: counts, timings and particle-steps per second;
@@ -97,6 +98,8 @@ pub struct Summary {
     pub kinetic_energy_j: f64,
     /// The first escaped particles (a correct run has none).
     pub escapes: Vec<screwdem::simulation::Escape>,
+    /// Load the particles exert on each wall at the run's last force evaluation.
+    pub walls: Vec<WallLoadFigure>,
     /// Wall seconds per stage of the time step, and the number of neighbour-list rebuilds.
     pub stages_s: screwdem::timers::StageTimers,
     pub warnings: Vec<String>,
@@ -126,6 +129,49 @@ pub struct Summary {
     pub depth_profile: Option<crate::probes::DepthProfile>,
     /// Resident memory of the process (bytes; `null` where the system does not report it).
     pub memory: crate::memory::Memory,
+}
+
+/// `summary.json` `walls`: the total force (N) and torque (N·m, about the wall's rotation
+/// origin, the world origin for a static wall) that the particles exert on one wall, the
+/// opposite of the wall's forces on them; zero for a wall inactive at the end.
+#[derive(Clone, Debug, Serialize)]
+pub struct WallLoadFigure {
+    pub name: String,
+    pub force_n: [f64; 3],
+    pub torque_n_m: [f64; 3],
+}
+
+/// Header of `walls.csv`: `time_s`, then six columns per wall in scenario order, the force (N)
+/// and the torque (N·m) that the particles exert on it: `NAME_fx_n` … `NAME_tz_n_m`.
+fn wall_columns(sim: &Simulation) -> Vec<String> {
+    let mut columns = vec!["time_s".to_string()];
+    for w in &sim.walls {
+        columns.extend(["fx_n", "fy_n", "fz_n", "tx_n_m", "ty_n_m", "tz_n_m"].map(|c| format!("{}_{c}", w.name)));
+    }
+    columns
+}
+
+/// A `walls.csv` row: the last force evaluation's loads (zero before the first step).
+fn wall_row(sim: &Simulation) -> Vec<f64> {
+    let mut row = vec![sim.time];
+    for k in 0..sim.walls.len() {
+        let load = sim.wall_loads().get(k).copied().unwrap_or_default();
+        row.extend(load.force.to_array());
+        row.extend(load.torque.to_array());
+    }
+    row
+}
+
+/// The last step's wall loads, by wall name (zero before the first step).
+fn wall_load_figures(sim: &Simulation) -> Vec<WallLoadFigure> {
+    sim.walls
+        .iter()
+        .enumerate()
+        .map(|(k, w)| {
+            let load = sim.wall_loads().get(k).copied().unwrap_or_default();
+            WallLoadFigure { name: w.name.clone(), force_n: load.force.to_array(), torque_n_m: load.torque.to_array() }
+        })
+        .collect()
 }
 
 /// Mean and standard deviation over the steady window; `null` when not measurable.
@@ -501,13 +547,16 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, progress: impl FnMut(&Progres
     let scenario_path = out.join("scenario.toml");
     write_atomic(&scenario_path, scenario.source_text.as_bytes()).map_err(io_err(&scenario_path))?;
     let sim = scenario.build()?;
+    let wall_header = wall_columns(&sim);
     let mut driver = DriverState {
         stats: CsvTable::new(&STATS_COLUMNS),
+        walls: CsvTable::new(&wall_header.iter().map(String::as_str).collect::<Vec<_>>()),
         trajectory: CsvTable::new(&TRAJECTORY_COLUMNS),
         started_unix: unix_now(),
         ..Default::default()
     };
     driver.stats.push(stats_row(&sim));
+    driver.walls.push(wall_row(&sim));
     sample_coordination(scenario, &sim, &mut driver);
     if let Some(probes) = crate::probes::ProbeGeometry::new(scenario) {
         driver.probes = probes.initial_state(&sim);
@@ -666,6 +715,8 @@ fn drive(
     let write_tables = |driver: &DriverState| -> Result<(), RunError> {
         let stats_path = out.join("stats.csv");
         driver.stats.write(&stats_path).map_err(io_err(&stats_path))?;
+        let walls_path = out.join("walls.csv");
+        driver.walls.write(&walls_path).map_err(io_err(&walls_path))?;
         if !output.trajectory_ids.is_empty() {
             let path = out.join("trajectory.csv");
             driver.trajectory.write(&path).map_err(io_err(&path))?;
@@ -697,6 +748,7 @@ fn drive(
         }
         if step.is_multiple_of(stats_every) {
             driver.stats.push(stats_row(&sim));
+            driver.walls.push(wall_row(&sim));
             sample_coordination(scenario, &sim, &mut driver);
             if let Some(probes) = &probes {
                 probes.record_throughput(&sim, &mut driver.probes);
@@ -786,6 +838,7 @@ fn drive(
             })
             .collect(),
         escapes: sim.counts.escapes.clone(),
+        walls: wall_load_figures(&sim),
         kinetic_energy_j: 0.0
             + sim.particles.translational_kinetic_energy()
             + sim.particles.rotational_kinetic_energy(),
