@@ -33,14 +33,8 @@ pub fn wall_meshes(scenario: &Scenario, t: f64, resolution: &Resolution, plane_h
             };
             let wall = spec.build();
             let pose = wall.pose(t);
-            let origin = pose.origin();
-            let rotate = |p: DVec3| -> DVec3 {
-                match wall.rotation {
-                    Some(r) => origin + glam::DQuat::from_axis_angle(r.axis, r.rate * t) * (p - origin),
-                    None => p,
-                }
-            };
-            WallMesh { name: spec.name.clone(), triangles: body.into_iter().map(|tri| tri.map(rotate)).collect() }
+            let place = |p: DVec3| pose.to_world_point(p);
+            WallMesh { name: spec.name.clone(), triangles: body.into_iter().map(|tri| tri.map(place)).collect() }
         })
         .collect()
 }

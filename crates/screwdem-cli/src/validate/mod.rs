@@ -21,9 +21,11 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+mod janssen;
 mod paper;
 mod quick;
 mod report;
+use janssen::*;
 use paper::*;
 use quick::*;
 use report::*;
@@ -203,6 +205,13 @@ const CHECKS: &[CheckDef] = &[
         full: true,
         summary: "angle of repose of the pellets by column collapse (and, in the full suite, a poured heap)",
         run: check_repose,
+    },
+    CheckDef {
+        name: "janssen",
+        quick: true,
+        full: true,
+        summary: "Janssen's silo: the floor's load saturates with the fill",
+        run: check_janssen,
     },
     CheckDef {
         name: "screw-section",

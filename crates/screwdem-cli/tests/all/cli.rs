@@ -361,12 +361,11 @@ fn report_regenerates_from_run_files() {
 
 /// `walls.csv` holds the load on each wall per stats row, `summary.json` `walls` the last
 /// step's: 300 pellets settled in the Janssen tube (scenarios/validation/janssen.toml) and at
-/// rest again after the floor was lowered push on the tube and the last floor with their whole
-/// weight: averaged over the last 0.3 s (the latching contacts keep the bed ringing by about
+/// rest again after the floor was lowered push on the tube and the floor with their whole
+/// weight: averaged over the last 0.25 s (the latching contacts keep the bed ringing by about
 /// 1 %), Σ F_y = −M·g to 0.5 % (static equilibrium: the pair forces cancel), with no net
-/// sideways force (≤ 1 % of M·g). The 20 floors withdrawn before the end carry nothing, and the
-/// summary names the walls in the columns' order, with the last step's floor load within the
-/// ringing of the late mean.
+/// sideways force (≤ 1 % of M·g). The summary names the walls in the columns' order, with the
+/// last step's floor load within the ringing of the late mean.
 #[test]
 fn wall_loads_balance_the_weight_of_a_settled_column() {
     let dir = tempfile::tempdir().unwrap();
@@ -387,34 +386,29 @@ fn wall_loads_balance_the_weight_of_a_settled_column() {
     let weight = 300.0 * 945.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.0015f64.powi(3) * 9.81;
     let mut csv = csv::Reader::from_path(out.join("walls.csv")).unwrap();
     let header: Vec<String> = csv.headers().unwrap().iter().map(String::from).collect();
-    assert_eq!(header.len(), 1 + 6 * 22, "time and six columns for the tube and each of the 21 floors");
+    assert_eq!(header.len(), 1 + 6 * 2, "time and six columns for the tube and the floor");
     let rows: Vec<Vec<f64>> =
         csv.records().map(|r| r.unwrap().iter().map(|x| x.parse::<f64>().unwrap()).collect()).collect();
-    let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] >= 1.1 - 1e-9).collect();
-    assert!(late.len() >= 30, "{} rows after 1.1 s", late.len());
+    let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] >= 1.35 - 1e-9).collect();
+    assert!(late.len() >= 24, "{} rows after 1.35 s", late.len());
     let sum = |suffix: &str| {
         let columns: Vec<usize> = (0..header.len()).filter(|&c| header[c].ends_with(suffix)).collect();
-        assert_eq!(columns.len(), 22, "{suffix}");
+        assert_eq!(columns.len(), 2, "{suffix}");
         late.iter().map(|r| columns.iter().map(|&c| r[c]).sum::<f64>()).sum::<f64>() / late.len() as f64
     };
     let (fx, fy, fz) = (sum("_fx_n"), sum("_fy_n"), sum("_fz_n"));
     eprintln!("mean Σ F = [{fx}, {fy}, {fz}] N over {} rows, weight {weight} N", late.len());
     assert!((fy + weight).abs() < 0.005 * weight, "Σ F_y = {fy} N against −M·g = {} N", -weight);
     assert!(fx.hypot(fz) < 0.01 * weight, "sideways [{fx}, {fz}] N");
-    for (c, name) in header.iter().enumerate().skip(1) {
-        if !name.starts_with("tube_") && !name.starts_with("floor-20_") {
-            assert!(late.iter().all(|r| r[c] == 0.0), "{name} is inactive after 1.1 s");
-        }
-    }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let names: Vec<&str> = summary["walls"].as_array().unwrap().iter().map(|w| w["name"].as_str().unwrap()).collect();
-    assert_eq!(names.len(), 22);
+    assert_eq!(names, ["tube", "floor"]);
     for (k, name) in names.iter().enumerate() {
         assert_eq!(header[1 + 6 * k], format!("{name}_fx_n"), "walls in scenario order");
     }
-    let floor = summary["walls"][21]["force_n"][1].as_f64().unwrap();
-    let column = header.iter().position(|h| h == "floor-20_fy_n").unwrap();
+    let floor = summary["walls"][1]["force_n"][1].as_f64().unwrap();
+    let column = header.iter().position(|h| h == "floor_fy_n").unwrap();
     let mean = late.iter().map(|r| r[column]).sum::<f64>() / late.len() as f64;
     assert!((floor / mean - 1.0).abs() < 0.05, "the last step's floor load {floor} N, the late mean {mean} N");
 }

@@ -12,6 +12,7 @@ mod guide;
 mod heat;
 mod hertz;
 mod impact;
+mod moving_wall;
 mod neighbours;
 mod oblique;
 mod pour;

@@ -201,6 +201,7 @@ pub(super) fn extruder(
         material,
         shape,
         rotation,
+        translation: None,
         temperature,
         active_from: f64::NEG_INFINITY,
         active_until: f64::INFINITY,

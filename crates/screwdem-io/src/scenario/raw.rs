@@ -257,6 +257,7 @@ pub struct RawWall {
     pub cylinder: Option<RawCylinder>,
     pub cone: Option<RawCone>,
     pub rotation: Option<RawRotation>,
+    pub translation: Option<RawTranslation>,
     /// Fixed wall temperature (°C); absent = adiabatic.
     pub temperature: Option<f64>,
     /// The wall acts from this time (s), default from the start.
@@ -312,6 +313,17 @@ pub struct RawRotation {
     pub rpm: Option<f64>,
     /// Angular rate (rad/s) (exclusive with `rpm`).
     pub rate: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTranslation {
+    /// Velocity (m/s) while moving.
+    pub velocity: Vec3,
+    /// Start of the motion (s), default 0.
+    pub from: Option<f64>,
+    /// End of the motion (s), default never.
+    pub until: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -16,7 +16,7 @@ use screwdem::feeder::Feeder;
 use screwdem::insert::SizeDistribution;
 use screwdem::particles::{MaterialId, Particles, sphere_mass};
 use screwdem::simulation::{Settings, Simulation, Sink};
-use screwdem::walls::{Housing, Plane, Polygon, Revolution, Rotation, Screw, Wall, WallGeometry};
+use screwdem::walls::{Housing, Plane, Polygon, Revolution, Rotation, Screw, Translation, Wall, WallGeometry};
 
 /// Most particles one group may create.
 pub const MAX_PARTICLES: usize = 100_000_000;
@@ -42,6 +42,7 @@ pub struct WallSpec {
     pub material: MaterialId,
     pub shape: WallShape,
     pub rotation: Option<Rotation>,
+    pub translation: Option<Translation>,
     pub temperature: Option<f64>,
     pub active_from: f64,
     pub active_until: f64,
@@ -72,6 +73,7 @@ impl WallSpec {
             geometry,
             material: self.material,
             rotation: self.rotation,
+            translation: self.translation,
             temperature: self.temperature,
             active_from: self.active_from,
             active_until: self.active_until,

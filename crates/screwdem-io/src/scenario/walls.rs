@@ -6,7 +6,7 @@ use super::raw::*;
 use super::resolve::{CELSIUS_TO_KELVIN, Ctx, WallShape, WallSpec};
 use screwdem::DVec3;
 use screwdem::particles::MaterialId;
-use screwdem::walls::{Plane, Polygon, Revolution, Rotation, Side};
+use screwdem::walls::{Plane, Polygon, Revolution, Rotation, Side, Translation};
 use std::f64::consts::PI;
 
 fn side(ctx: &Ctx, path: &KeyPath, s: &str) -> Result<Side, ScenarioError> {
@@ -104,6 +104,21 @@ pub(super) fn wall(
             })
         }
     };
+    let translation = match &w.translation {
+        None => None,
+        Some(m) => {
+            let q = p.key("translation");
+            let from = m.from.unwrap_or(0.0);
+            let until = m.until.unwrap_or(f64::INFINITY);
+            if !from.is_finite() || !(from < until) {
+                return Err(ctx.err(
+                    &q.key("until"),
+                    format!("got from {from} s, until {until} s; the motion needs a finite `from` below `until`"),
+                ));
+            }
+            Some(Translation { velocity: ctx.finite3(&q.key("velocity"), m.velocity)?, from, until })
+        }
+    };
     let temperature = match w.temperature {
         Some(t) if t > -CELSIUS_TO_KELVIN && t.is_finite() => Some(t + CELSIUS_TO_KELVIN),
         Some(t) => {
@@ -119,7 +134,16 @@ pub(super) fn wall(
             format!("got active_until {active_until} s ≤ active_from {active_from} s; the wall would never act"),
         ));
     }
-    let spec = WallSpec { name: w.name.clone(), material, shape, rotation, temperature, active_from, active_until };
+    let spec = WallSpec {
+        name: w.name.clone(),
+        material,
+        shape,
+        rotation,
+        translation,
+        temperature,
+        active_from,
+        active_until,
+    };
     if spec.build().sweep_speed().is_none() {
         return Err(ctx.err(
             &p.key("rotation"),

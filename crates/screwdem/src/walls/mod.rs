@@ -118,6 +118,30 @@ pub struct Rotation {
     pub rate: f64,
 }
 
+/// Rigid translation of a wall at a constant velocity during a time window; the wall stays
+/// where the window left it outside it. Displacement d(t) = v·(clamp(t, from, until) − from).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Translation {
+    /// Velocity v (m/s) while moving.
+    pub velocity: DVec3,
+    /// Start of the motion (s).
+    pub from: f64,
+    /// End of the motion (s), > `from` (may be infinite).
+    pub until: f64,
+}
+
+impl Translation {
+    /// Displacement d(t) (m) from the wall's position as given.
+    pub fn displacement(&self, t: f64) -> DVec3 {
+        self.velocity * (t.clamp(self.from, self.until) - self.from)
+    }
+
+    /// Velocity (m/s) at time `t`: v inside [from, until), zero outside.
+    pub fn velocity_at(&self, t: f64) -> DVec3 {
+        if t >= self.from && t < self.until { self.velocity } else { DVec3::ZERO }
+    }
+}
+
 /// A wall: geometry, material, motion, optional fixed temperature and an activity window.
 #[derive(Debug)]
 pub struct Wall {
@@ -126,6 +150,8 @@ pub struct Wall {
     pub geometry: Box<dyn WallGeometry>,
     pub material: MaterialId,
     pub rotation: Option<Rotation>,
+    /// Translation of the whole wall (rotation axis included), applied after the rotation.
+    pub translation: Option<Translation>,
     /// Fixed wall temperature (K), or `None` for adiabatic.
     pub temperature: Option<f64>,
     /// The wall acts from this time (s) …
@@ -134,7 +160,9 @@ pub struct Wall {
     pub active_until: f64,
 }
 
-/// Where a wall is at one instant: its rotation angle and whether it acts.
+/// Where a wall is at one instant: its rotation angle, its displacement and whether it acts.
+/// A body-frame point b is at world point x = o + d + R·(b − o), with o the rotation origin,
+/// R the rotation and d the translation's displacement.
 #[derive(Clone, Copy, Debug)]
 pub struct WallPose {
     /// Rotation taking world vectors into the body frame.
@@ -143,19 +171,35 @@ pub struct WallPose {
     to_world: DQuat,
     origin: DVec3,
     omega: DVec3,
+    /// Displacement d of the translation so far (m).
+    shift: DVec3,
+    /// Translation velocity now (m/s).
+    velocity: DVec3,
     pub active: bool,
 }
 
 impl WallPose {
-    /// Velocity of the wall material at world point `x` (m/s): Ω × (x − origin).
+    /// Velocity of the wall material at world point `x` (m/s): Ω × (x − o − d) + v.
     #[inline]
     pub fn velocity_at(&self, x: DVec3) -> DVec3 {
-        self.omega.cross(x - self.origin)
+        self.omega.cross(x - self.origin - self.shift) + self.velocity
     }
 
-    /// The point about which wall torques are reported (rotation origin, or world origin).
+    /// The point about which wall torques are reported: the rotation origin (the world origin
+    /// for a wall that does not rotate), carried along by the translation.
     pub fn origin(&self) -> DVec3 {
-        self.origin
+        self.origin + self.shift
+    }
+
+    /// The body-frame point under world point `x`: b = o + R⁻¹·(x − o − d).
+    #[inline]
+    pub fn to_body_point(&self, x: DVec3) -> DVec3 {
+        self.origin + self.to_body * (x - self.origin - self.shift)
+    }
+
+    /// The world point of body-frame point `b`: x = o + d + R·(b − o).
+    pub fn to_world_point(&self, b: DVec3) -> DVec3 {
+        self.origin + self.shift + self.to_world * (b - self.origin)
     }
 }
 
@@ -179,6 +223,7 @@ impl Wall {
             geometry,
             material,
             rotation: None,
+            translation: None,
             temperature: None,
             active_from: f64::NEG_INFINITY,
             active_until: f64::INFINITY,
@@ -193,39 +238,35 @@ impl Wall {
     /// The wall's pose at time `t` (s).
     pub fn pose(&self, t: f64) -> WallPose {
         let active = t >= self.active_from && t < self.active_until;
-        match self.rotation {
-            Some(r) => {
-                let to_world = DQuat::from_axis_angle(r.axis, r.rate * t);
-                WallPose { to_body: to_world.inverse(), to_world, origin: r.origin, omega: r.axis * r.rate, active }
-            }
-            None => WallPose {
-                to_body: DQuat::IDENTITY,
-                to_world: DQuat::IDENTITY,
-                origin: DVec3::ZERO,
-                omega: DVec3::ZERO,
-                active,
-            },
-        }
+        let (shift, velocity) =
+            self.translation.map_or((DVec3::ZERO, DVec3::ZERO), |m| (m.displacement(t), m.velocity_at(t)));
+        let (to_world, origin, omega) = match self.rotation {
+            Some(r) => (DQuat::from_axis_angle(r.axis, r.rate * t), r.origin, r.axis * r.rate),
+            None => (DQuat::IDENTITY, DVec3::ZERO, DVec3::ZERO),
+        };
+        WallPose { to_body: to_world.inverse(), to_world, origin, omega, shift, velocity, active }
     }
 
     /// True when a particle centre at world point `p` has escaped through this wall
     /// (see [`WallGeometry::escaped`]).
     pub fn escaped(&self, pose: &WallPose, p: DVec3) -> bool {
-        pose.active && self.geometry.escaped(pose.origin + pose.to_body * (p - pose.origin))
+        pose.active && self.geometry.escaped(pose.to_body_point(p))
     }
 
-    /// Upper bound of the wall surface's speed (m/s), for the neighbour-list trigger.
+    /// Upper bound of the wall surface's speed (m/s), for the neighbour-list trigger: the
+    /// rotation's bound plus the translation speed |v|.
     pub fn sweep_speed(&self) -> Option<f64> {
-        match self.rotation {
-            Some(r) => self.geometry.sweep_speed(r.origin, r.axis, r.rate),
-            None => Some(0.0),
-        }
+        let turning = match self.rotation {
+            Some(r) => self.geometry.sweep_speed(r.origin, r.axis, r.rate)?,
+            None => 0.0,
+        };
+        Some(turning + self.translation.map_or(0.0, |m| m.velocity.length()))
     }
 
     /// Contacts of a sphere of radius `radius` centred at `p` (world frame) with surface
     /// features closer than `radius + margin`, in the world frame.
     pub fn contacts_at(&self, pose: &WallPose, p: DVec3, radius: f64, margin: f64, mut each: impl FnMut(WorldContact)) {
-        let body = pose.origin + pose.to_body * (p - pose.origin);
+        let body = pose.to_body_point(p);
         let mut buf = ContactBuf::default();
         self.geometry.contacts(body, radius + margin, &mut buf);
         for c in buf.iter() {

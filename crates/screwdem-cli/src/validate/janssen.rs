@@ -1,0 +1,304 @@
+//! Janssen's silo (in the quick suite): the load on the floor of a tube of pellets saturates
+//! with the fill, as the wall friction carries the rest of the weight.
+//!
+//! Janssen (1895): in a column of diameter D with wall friction μ_w and a constant ratio K of
+//! horizontal to vertical stress, the vertical stress saturates with depth, and the floor
+//! carries the apparent mass M_app = M_sat·(1 − exp(−M/M_sat)) of a fill M, with
+//! M_sat = ρ_b·π·D³/(16·μ_w·K) (ρ_b the bulk density). The assumption is that the wall friction
+//! is fully mobilised upward, which the scenario arranges by lowering the floor slowly: the
+//! column slides down the tube, as in the moving-wall experiments of Bertho et al. (2003).
+
+use super::*;
+
+const JANSSEN: &str = include_str!("../../../../scenarios/validation/janssen.toml");
+/// Inner radius of the scenario's tube (m).
+const TUBE_RADIUS: f64 = 0.012;
+/// Pellet–steel friction of the scenario.
+const WALL_FRICTION: f64 = 0.28;
+/// Pellet–pellet friction of the scenario.
+const PELLET_FRICTION: f64 = 0.29;
+/// Pellets per run.
+const FILLS: [usize; 3] = [500, 1000, 2000];
+/// Each fill is poured with these seeds and the figures averaged: one random packing of a few
+/// hundred pellets in an 8 d tube scatters its floor load by about ±6 %.
+const SEEDS: [u64; 2] = [13, 14];
+/// The settled pour before the floor moves (s).
+const POURED: (f64, f64) = (0.7, 0.8);
+/// The column sliding steadily down the tube with the floor (s): the Janssen measurement.
+const SLIDING: (f64, f64) = (1.0, 1.3);
+/// The floor stopped again (s).
+const AT_REST: (f64, f64) = (1.35, f64::INFINITY);
+
+/// Janssen's apparent mass on the floor, M_app = M_sat·(1 − exp(−M/M_sat)) (any mass unit).
+pub(super) fn janssen_apparent_mass(mass: f64, saturation: f64) -> f64 {
+    saturation * -(-mass / saturation).exp_m1()
+}
+
+/// The saturation mass M_sat that fits Janssen's law to `points` (fill M, apparent mass
+/// M_app), minimising Σ (J(M)/M_app − 1)²: a scan of ln M_sat over 10⁻²…10³ × the largest fill,
+/// refined by golden-section search between the best scan point's neighbours.
+pub(super) fn fit_janssen(points: &[(f64, f64)]) -> Option<f64> {
+    let largest = points.iter().map(|p| p.0).fold(0.0, f64::max);
+    if points.is_empty() || largest <= 0.0 || points.iter().any(|p| p.1 <= 0.0) {
+        return None;
+    }
+    let cost = |ln_sat: f64| -> f64 {
+        let sat = ln_sat.exp();
+        points.iter().map(|&(m, app)| (janssen_apparent_mass(m, sat) / app - 1.0).powi(2)).sum()
+    };
+    let (lo, hi) = ((1e-2 * largest).ln(), (1e3 * largest).ln());
+    const SCAN: usize = 400;
+    let at = |k: usize| lo + (hi - lo) * k as f64 / SCAN as f64;
+    let best = (0..=SCAN).min_by(|&a, &b| cost(at(a)).total_cmp(&cost(at(b))))?;
+    let (mut a, mut b) = (at(best.saturating_sub(1)), at((best + 1).min(SCAN)));
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..100 {
+        let (c, d) = (b - ratio * (b - a), a + ratio * (b - a));
+        if cost(c) < cost(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    Some((0.5 * (a + b)).exp())
+}
+
+/// One run's figures: fill mass; the floor's load as a mass before, while and after it is
+/// lowered, and the tube's after; the column's height and bulk density.
+struct Column {
+    pellets: usize,
+    mass: f64,
+    poured_floor_mass: f64,
+    floor_mass: f64,
+    rest_floor_mass: f64,
+    rest_tube_mass: f64,
+    height: f64,
+    bulk_density: f64,
+}
+
+/// Mean of `column` over the rows with time in [from, to) (s).
+fn window_mean(header: &[String], rows: &[Vec<f64>], name: &str, (from, to): (f64, f64)) -> Result<f64, String> {
+    let (t, c) = (column(header, "time_s")?, column(header, name)?);
+    let late: Vec<f64> = rows.iter().filter(|r| r[t] >= from - 1e-9 && r[t] < to - 1e-9).map(|r| r[c]).collect();
+    mean(&late).ok_or_else(|| format!("no `{name}` rows in {from}–{to} s"))
+}
+
+fn run_column(ctx: &mut Ctx, pellets: usize, seed: u64) -> Result<(String, Column), String> {
+    let name = format!("janssen-{pellets}-seed-{seed}");
+    let ids: Vec<String> = (0..pellets).map(|i| i.to_string()).collect();
+    let overrides = sets(&[
+        &format!("seed={seed}"),
+        &format!("particles.0.pour.count={pellets}"),
+        "output.interval=0.01",
+        &format!("output.trajectory={{ ids = [{}], interval = 0.35 }}", ids.join(", ")),
+    ]);
+    ctx.case(&name, JANSSEN, &overrides)?;
+    let dir = ctx.run_dir(&name);
+    let (h, rows) = read_numbers(&dir.join("walls.csv"))?;
+    let load = |wall: &str, window| window_mean(&h, &rows, &format!("{wall}_fy_n"), window).map(|f| -f / G);
+    let (poured_floor_mass, floor_mass) = (load("floor", POURED)?, load("floor", SLIDING)?);
+    let (rest_floor_mass, rest_tube_mass) = (load("floor", AT_REST)?, load("tube", AT_REST)?);
+    // The settled column at the last trajectory sample: height from the top 3 % of centres,
+    // bulk density in the core one diameter clear of the tube, the floor and the surface.
+    let (h, rows) = read_numbers(&dir.join("trajectory.csv"))?;
+    let (ct, cx, cy, cz) = (column(&h, "t")?, column(&h, "x")?, column(&h, "y")?, column(&h, "z")?);
+    let t_last = rows.iter().map(|r| r[ct]).fold(f64::NAN, f64::max);
+    let bed: Vec<&Vec<f64>> = rows.iter().filter(|r| r[ct] == t_last).collect();
+    let mut heights: Vec<f64> = bed.iter().map(|r| r[cy]).collect();
+    heights.sort_by(f64::total_cmp);
+    let top = heights.get((heights.len() as f64 * 0.97) as usize).copied().ok_or("no trajectory rows")?;
+    let d = 2.0 * PELLET_RADIUS;
+    let floor_y = heights[0] - PELLET_RADIUS;
+    let (y_lo, y_hi, r_core) = (floor_y + d, top - d, TUBE_RADIUS - d);
+    let core =
+        bed.iter().filter(|r| r[cy] >= y_lo && r[cy] < y_hi && (r[cx] * r[cx] + r[cz] * r[cz]).sqrt() < r_core).count();
+    let bulk_density = core as f64 * pellet_mass() / (std::f64::consts::PI * r_core * r_core * (y_hi - y_lo));
+    let mass = pellets as f64 * pellet_mass();
+    Ok((
+        name,
+        Column {
+            pellets,
+            mass,
+            poured_floor_mass,
+            floor_mass,
+            rest_floor_mass,
+            rest_tube_mass,
+            height: top + PELLET_RADIUS - floor_y,
+            bulk_density,
+        },
+    ))
+}
+
+impl Column {
+    /// The seeds' mean of every figure (one fill).
+    fn mean(runs: &[Column]) -> Column {
+        let avg = |f: fn(&Column) -> f64| mean(&runs.iter().map(f).collect::<Vec<_>>()).unwrap_or(f64::NAN);
+        Column {
+            pellets: runs[0].pellets,
+            mass: runs[0].mass,
+            poured_floor_mass: avg(|c| c.poured_floor_mass),
+            floor_mass: avg(|c| c.floor_mass),
+            rest_floor_mass: avg(|c| c.rest_floor_mass),
+            rest_tube_mass: avg(|c| c.rest_tube_mass),
+            height: avg(|c| c.height),
+            bulk_density: avg(|c| c.bulk_density),
+        }
+    }
+}
+
+pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
+    let diameter = 2.0 * TUBE_RADIUS;
+    let mut s = Section::new(
+        "janssen",
+        "Janssen's silo: the floor's load saturates with the fill",
+        format!(
+            "{} pellets, each poured with seeds {} (d = 3 mm, μ = {PELLET_FRICTION}, K1 = 375 N/m, e = 0.5) poured into a vertical steel tube \
+             (D = {:.0} mm = 8 d, μ_w = {WALL_FRICTION}) settle on a floor that is then lowered at 1 mm/s for \
+             0.5 mm (0.8–1.3 s, a wall `translation`), so that the column slides down the tube and the wall \
+             friction is fully mobilised upward, as Janssen assumes (a poured column's need not be: pours from tens \
+             of diameters can leave the floor carrying more than the weight, the reverse Janssen effect). The \
+             floor's load while the column slides (`walls.csv`, averaged over 1.0–1.3 s) is compared with Janssen (1895), M_app = M_sat·(1 − exp(−M/M_sat)), \
+             M_sat = ρ_b·π·D³/(16·μ_w·K), fitted with its one parameter M_sat to the seeds' mean.",
+            FILLS.map(|n| n.to_string()).join(", "),
+            SEEDS.map(|n| n.to_string()).join(" and "),
+            diameter * 1e3
+        ),
+    );
+    let mut columns = Vec::new();
+    let mut spread: f64 = 0.0;
+    for pellets in FILLS {
+        let mut runs = Vec::new();
+        for seed in SEEDS {
+            let (name, c) = run_column(ctx, pellets, seed)?;
+            s.runs.push(name);
+            runs.push(c);
+        }
+        let ratios: Vec<f64> = runs.iter().map(|c| c.floor_mass / c.mass).collect();
+        let m = mean(&ratios).unwrap_or(f64::NAN);
+        spread = ratios.iter().map(|r| (r / m - 1.0).abs()).fold(spread, f64::max);
+        columns.push(Column::mean(&runs));
+    }
+    let source = "Janssen 1895 (Sperl, Granular Matter 8 (2006) 59); Bertho et al., PRL 90 (2003) 144301";
+    let balance =
+        columns.iter().map(|c| ((c.rest_floor_mass + c.rest_tube_mass) / c.mass - 1.0).abs()).fold(0.0, f64::max);
+    s.rows.push(
+        Row::new(
+            "floor + tube loads against the weight at rest (1.35 s on), every fill",
+            "1 (static equilibrium)",
+            "Newton",
+        )
+        .ours(format!("worst {:.2} %", 100.0 * balance))
+        .tol("±1 % (the latching contacts keep a settled bed ringing)")
+        .verdict(Verdict::of(balance <= 0.01)),
+    );
+    let points: Vec<(f64, f64)> = columns.iter().map(|c| (c.mass, c.floor_mass)).collect();
+    let saturation = fit_janssen(&points).ok_or("no Janssen fit: a floor carries nothing")?;
+    for c in &columns {
+        let fit = janssen_apparent_mass(c.mass, saturation);
+        s.rows.push(
+            Row::new(
+                format!("{} pellets (H = {:.1} D): floor load M_app/M while sliding", c.pellets, c.height / diameter),
+                format!("{:.3} (Janssen fit)", fit / c.mass),
+                source,
+            )
+            .ours(format!("{:.3} (mean of {} seeds)", c.floor_mass / c.mass, SEEDS.len()))
+            .diff(pct(c.floor_mass, fit))
+            .tol("±10 %")
+            .verdict(Verdict::of((c.floor_mass / fit - 1.0).abs() <= 0.1)),
+        );
+    }
+    s.rows.push(
+        Row::new("seed-to-seed scatter of M_app/M", "—", "this check")
+            .ours(format!("up to ±{:.1} % about the seeds' mean", 100.0 * spread))
+            .tol("— (the sampling error of one fill)")
+            .verdict(Verdict::Info),
+    );
+    let falling = columns.windows(2).all(|w| w[1].floor_mass / w[1].mass < w[0].floor_mass / w[0].mass);
+    s.rows.push(
+        Row::new("M_app/M as the fill grows", "falls (the wall carries a growing share)", source)
+            .ours(columns.iter().map(|c| format!("{:.3}", c.floor_mass / c.mass)).collect::<Vec<_>>().join(" → "))
+            .tol("strictly falling")
+            .verdict(Verdict::of(falling)),
+    );
+    s.rows.push(
+        Row::new(
+            "floor load M_app/M poured (0.7–0.8 s) and stopped again (1.35 s on)",
+            "poured: any (a pour's wall friction points every way); stopped: near the sliding value",
+            "Janssen's assumption; the reverse Janssen effect of pours",
+        )
+        .ours(
+            columns
+                .iter()
+                .map(|c| {
+                    format!("{}: {:.3}, {:.3}", c.pellets, c.poured_floor_mass / c.mass, c.rest_floor_mass / c.mass)
+                })
+                .collect::<Vec<_>>()
+                .join("; "),
+        )
+        .tol("— (the protocol's reason)")
+        .verdict(Verdict::Info),
+    );
+    let rho_b = mean(&columns.iter().map(|c| c.bulk_density).collect::<Vec<_>>()).unwrap_or(f64::NAN);
+    let k = rho_b * std::f64::consts::PI * diameter.powi(3) / (16.0 * WALL_FRICTION * saturation);
+    let phi = PELLET_FRICTION.atan();
+    let (rankine, jaky) = ((1.0 - phi.sin()) / (1.0 + phi.sin()), 1.0 - phi.sin());
+    s.rows.push(
+        Row::new(
+            "Janssen's K from the fitted M_sat",
+            format!(
+                "Rankine active {rankine:.2}, Jaky at rest {jaky:.2} (φ = atan μ = {:.1}°); lower where the wall \
+                 friction is not fully mobilised",
+                phi.to_degrees()
+            ),
+            "Rankine 1857; Jaky 1944",
+        )
+        .ours(format!(
+            "K = {k:.2} (M_sat = {:.1} g = {:.0} pellets; ρ_b = {rho_b:.0} kg/m³ = {:.3} × 945)",
+            saturation * 1e3,
+            saturation / pellet_mass(),
+            rho_b / PELLET_DENSITY
+        ))
+        .tol("— (K is the fit's parameter)")
+        .verdict(Verdict::Info),
+    );
+    let mut plot = LinePlot::new("Janssen's silo, D = 24 mm", "pellets in the tube (g)", "load on the floor (g)");
+    plot.legend = SeriesLabelPosition::UpperLeft;
+    let largest = columns.iter().map(|c| c.mass).fold(0.0, f64::max) * 1.1;
+    let curve = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+        (0..=50).map(|k| largest * k as f64 / 50.0).map(|m| (m * 1e3, f(m) * 1e3)).collect()
+    };
+    plot.curves.push(Curve::new("hydrostatic (no wall friction)", curve(&|m| m)).styled(Style::Dashed));
+    plot.curves.push(
+        Curve::new(format!("Janssen, K = {k:.2}"), curve(&|m| janssen_apparent_mass(m, saturation)))
+            .styled(Style::Line),
+    );
+    plot.curves.push(Curve::new("screwdem", columns.iter().map(|c| (c.mass * 1e3, c.floor_mass * 1e3)).collect()));
+    if let Some(f) = ctx.figure("janssen", &plot) {
+        s.figures.push((f, "Floor load against the fill, with Janssen's law fitted and the hydrostatic line.".into()));
+    }
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fit recovers the M_sat of exact Janssen data, and the law's limits hold: M_app → M
+    /// for a shallow fill, → M_sat for a deep one.
+    #[test]
+    fn janssen_fit_recovers_the_saturation_mass() {
+        let sat = 0.0153;
+        let points: Vec<(f64, f64)> =
+            [0.0067, 0.0134, 0.0267].iter().map(|&m| (m, janssen_apparent_mass(m, sat))).collect();
+        let fitted = fit_janssen(&points).unwrap();
+        assert!((fitted / sat - 1.0).abs() < 1e-9, "fitted {fitted}");
+        assert!((janssen_apparent_mass(1e-9, sat) / 1e-9 - 1.0).abs() < 1e-6);
+        assert!((janssen_apparent_mass(100.0 * sat, sat) / sat - 1.0).abs() < 1e-12);
+        // Noisy data: the fit lies between the single-point inversions.
+        let noisy = [(0.0134, 0.0134 * 0.767), (0.0267, 0.0267 * 0.475)];
+        let fitted = fit_janssen(&noisy).unwrap();
+        let single: Vec<f64> = noisy.iter().map(|&p| fit_janssen(&[p]).unwrap()).collect();
+        assert!(fitted > single[1].min(single[0]) && fitted < single[1].max(single[0]), "{fitted} vs {single:?}");
+        assert_eq!(fit_janssen(&[(0.01, 0.0)]), None, "a floor carrying nothing has no fit");
+    }
+}
