@@ -1,8 +1,8 @@
 //! `screwdem validate`: runs a validation suite against the paper (Moysey & Thompson 2005) and
-//! classical references (Darnell & Mol 1956, Beverloo et al. 1961, the pellets' angle of repose)
-//! and writes `validation.md` and `validation.html` (plots embedded) with, per check, the
-//! reference, our value, the difference, the tolerance and a verdict, and every case's run
-//! folder under `runs/`.
+//! classical references (Darnell & Mol 1956, Beverloo et al. 1961, Janssen 1895, the pellets'
+//! angle of repose) and writes `validation.md` and `validation.html` (plots embedded) with, per
+//! check, the reference, our value, the difference, the tolerance and a verdict, and every
+//! case's run folder under `runs/`.
 //!
 //! `--quick` is the CI subset (small cases, a few minutes on 2 cores); without it the full suite
 //! runs the paper's whole-machine cases (many hours; see docs/validation.md).
