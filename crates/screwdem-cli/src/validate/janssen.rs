@@ -79,8 +79,8 @@ struct Column {
 /// Mean of `column` over the rows with time in [from, to) (s).
 fn window_mean(header: &[String], rows: &[Vec<f64>], name: &str, (from, to): (f64, f64)) -> Result<f64, String> {
     let (t, c) = (column(header, "time_s")?, column(header, name)?);
-    let late: Vec<f64> = rows.iter().filter(|r| r[t] >= from - 1e-9 && r[t] < to - 1e-9).map(|r| r[c]).collect();
-    mean(&late).ok_or_else(|| format!("no `{name}` rows in {from}–{to} s"))
+    let inside: Vec<f64> = rows.iter().filter(|r| r[t] >= from - 1e-9 && r[t] < to - 1e-9).map(|r| r[c]).collect();
+    mean(&inside).ok_or_else(|| format!("no `{name}` rows in {from}–{to} s"))
 }
 
 fn run_column(ctx: &mut Ctx, pellets: usize, seed: u64) -> Result<(String, Column), String> {
