@@ -806,8 +806,7 @@ pub(super) fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
     let mut s = Section::new(
         "sensitivity",
         "Parameters the paper leaves out",
-        "Restricted 100 rpm with the torpedo gap at 2.5 (below a pellet diameter: every pellet leaves squeezed), 3.5, \
-         4.5 (default) and 5.5 mm, and in the default run the \
+        "Restricted 100 rpm with the torpedo gap at 3.5, 4.5 (default) and 5.5 mm, and in the default run the \
          transducer face at 4 and 10 mm beside the default 6 mm (every run measures the compared faces at the same \
          samples, `probes.pressure.compare_diameters`); open 100 rpm with the hopper 0.25 D, 0.5 D (default) and \
          1 D tall. Reported, not judged.",
@@ -817,7 +816,6 @@ pub(super) fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
     };
     let variants: Vec<(&str, &str, Vec<String>)> = vec![
         ("restricted", "", vec![]),
-        ("restricted", "gap-2.5mm", vec!["operation.torpedo.gap=0.0025".into()]),
         ("restricted", "gap-3.5mm", vec!["operation.torpedo.gap=0.0035".into()]),
         ("restricted", "gap-5.5mm", vec!["operation.torpedo.gap=0.0055".into()]),
         ("open", "", vec![]),

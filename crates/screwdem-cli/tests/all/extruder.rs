@@ -419,23 +419,20 @@ fn section_refuses_the_default_time_step_at_1120_rpm() {
     try_scenario("screw-section", &["operation.screw_rpm=200"]).unwrap_or_else(|e| panic!("{e}"));
 }
 
-/// The torpedo gap may be narrower than a pellet (every pellet then leaves squeezed between
-/// torpedo and barrel) down to half a pellet diameter, exclusive: 1 % above the pellet radius
-/// builds a torpedo whose outermost radius is R_b − g, 1 % below is refused naming
+/// The torpedo gap must be wider than a pellet diameter (narrower ones jam, docs/validation.md):
+/// 1 % above builds a torpedo whose outermost radius is R_b − g, 1 % below is refused naming
 /// `operation.torpedo.gap`.
 #[test]
-fn torpedo_gap_may_squeeze_pellets_down_to_half_a_diameter() {
-    let radius = 0.0015;
-    for gap in [0.0025, 1.01 * radius] {
-        let sets = [format!("operation.torpedo.gap={gap:e}")];
-        let solids = Solids::of(&scenario("moysey2005-restricted", &[&sets[0]]));
-        let outer = solids.torpedo.iter().map(|&(_, r0, _, r1)| r0.max(r1)).fold(0.0, f64::max);
-        assert!((outer - (solids.barrel_radius - gap)).abs() < 1e-12, "gap {gap}: torpedo radius {outer}");
-    }
-    let below = format!("operation.torpedo.gap={:e}", 0.99 * radius);
-    let err = try_scenario("moysey2005-restricted", &[&below]).expect_err("below half a diameter");
+fn torpedo_gap_must_exceed_a_pellet_diameter() {
+    let diameter = 0.003;
+    let above = 1.01 * diameter;
+    let solids = Solids::of(&scenario("moysey2005-restricted", &[&format!("operation.torpedo.gap={above:e}")]));
+    let outer = solids.torpedo.iter().map(|&(_, r0, _, r1)| r0.max(r1)).fold(0.0, f64::max);
+    assert!((outer - (solids.barrel_radius - above)).abs() < 1e-12, "torpedo radius {outer}");
+    let below = format!("operation.torpedo.gap={:e}", 0.99 * diameter);
+    let err = try_scenario("moysey2005-restricted", &[&below]).expect_err("below a diameter");
     assert_eq!(err.key, "operation.torpedo.gap", "{err}");
-    assert!(err.to_string().contains("half a pellet diameter"), "{err}");
+    assert!(err.to_string().contains("wider than a pellet diameter"), "{err}");
 }
 
 /// Insertion and the section's pre-fill ask the walls whether a sphere touches them

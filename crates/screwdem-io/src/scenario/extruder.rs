@@ -295,17 +295,17 @@ pub(super) fn extruder(
             let default = RawTorpedo { gap: DEFAULT_TORPEDO_GAP, cone_length: None, length: None };
             let t = op.torpedo.as_ref().unwrap_or(&default);
             let gap = ctx.positive(&tp.key("gap"), t.gap, "m")?;
-            // Below one pellet diameter every pellet leaves squeezed between torpedo and barrel,
-            // overlapping both by (d − g)/2 (the paper's "narrow gap" for 15 kPa may have been
-            // such a one). Below half a diameter that overlap would exceed half the pellet's
-            // radius, far outside what a contact law of rigid-sphere overlaps describes.
-            if gap <= r_max {
+            // Below one pellet diameter every pellet would have to leave squeezed between torpedo
+            // and barrel. Tried with the paper's pellets (a 2.5 mm gap, docs/validation.md): no
+            // pellet left in 5.7 s, the pressure climbed past 20 kPa and pushed pellets into the
+            // screw's solid, so such a gap jams instead of restricting.
+            if gap <= 2.0 * r_max {
                 return Err(ctx.err(
                     &tp.key("gap"),
                     format!(
-                        "got {gap} m; the torpedo gap must be wider than half a pellet diameter {:.4e} m \
-                         (a pellet squeezed through it would overlap each wall by more than half its radius)",
-                        r_max
+                        "got {gap} m; the torpedo gap must be wider than a pellet diameter {:.4e} m, or the pellets \
+                         jam in it (a 2.5 mm gap passed no 3 mm pellet and pushed them into the screw)",
+                        2.0 * r_max
                     ),
                 ));
             }
