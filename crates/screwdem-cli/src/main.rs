@@ -588,7 +588,7 @@ fn finish(result: Result<screwdem_io::run::Summary, RunError>, out_dir: &std::pa
             );
             if c.lost > 0 {
                 eprintln!(
-                    "error: {} particles escaped their containers (lost; see `escapes` in summary.json): the geometry leaks or the time step is too large",
+                    "error: {} particles escaped their containers (lost; see `escapes` in summary.json): the geometry leaks, the time step is too large, or the pellets are pressed so hard that they overlap a wall by more than their radius (a jammed exit)",
                     c.lost
                 );
                 return ExitCode::from(EXIT_RUN_FAILURE);
