@@ -151,24 +151,29 @@ fn wall_columns(sim: &Simulation) -> Vec<String> {
     columns
 }
 
-/// A `walls.csv` row: the last force evaluation's loads (zero before the first step).
+/// The last force evaluation's load on wall `k` (zero before the first step).
+fn wall_load(sim: &Simulation, k: usize) -> screwdem::simulation::WallLoad {
+    sim.wall_loads().get(k).copied().unwrap_or_default()
+}
+
+/// A `walls.csv` row.
 fn wall_row(sim: &Simulation) -> Vec<f64> {
     let mut row = vec![sim.time];
     for k in 0..sim.walls.len() {
-        let load = sim.wall_loads().get(k).copied().unwrap_or_default();
+        let load = wall_load(sim, k);
         row.extend(load.force.to_array());
         row.extend(load.torque.to_array());
     }
     row
 }
 
-/// The last step's wall loads, by wall name (zero before the first step).
+/// The last step's wall loads, by wall name.
 fn wall_load_figures(sim: &Simulation) -> Vec<WallLoadFigure> {
     sim.walls
         .iter()
         .enumerate()
         .map(|(k, w)| {
-            let load = sim.wall_loads().get(k).copied().unwrap_or_default();
+            let load = wall_load(sim, k);
             WallLoadFigure { name: w.name.clone(), force_n: load.force.to_array(), torque_n_m: load.torque.to_array() }
         })
         .collect()

@@ -101,18 +101,12 @@ fn run_column(ctx: &mut Ctx, pellets: usize, seed: u64) -> Result<(String, Colum
     // The settled column at the last trajectory sample: height from the top 3 % of centres,
     // bulk density in the core one diameter clear of the tube, the floor and the surface.
     let (h, rows) = read_numbers(&dir.join("trajectory.csv"))?;
-    let (ct, cx, cy, cz) = (column(&h, "t")?, column(&h, "x")?, column(&h, "y")?, column(&h, "z")?);
-    let t_last = rows.iter().map(|r| r[ct]).fold(f64::NAN, f64::max);
-    let bed: Vec<&Vec<f64>> = rows.iter().filter(|r| r[ct] == t_last).collect();
-    let mut heights: Vec<f64> = bed.iter().map(|r| r[cy]).collect();
-    heights.sort_by(f64::total_cmp);
-    let top = heights.get((heights.len() as f64 * 0.97) as usize).copied().ok_or("no trajectory rows")?;
+    let ct = column(&h, "t")?;
+    let bed = SettledBed::at(&h, &rows, rows.iter().map(|r| r[ct]).fold(f64::NAN, f64::max))?;
     let d = 2.0 * PELLET_RADIUS;
-    let floor_y = heights[0] - PELLET_RADIUS;
-    let (y_lo, y_hi, r_core) = (floor_y + d, top - d, TUBE_RADIUS - d);
-    let core =
-        bed.iter().filter(|r| r[cy] >= y_lo && r[cy] < y_hi && (r[cx] * r[cx] + r[cz] * r[cz]).sqrt() < r_core).count();
-    let bulk_density = core as f64 * pellet_mass() / (std::f64::consts::PI * r_core * r_core * (y_hi - y_lo));
+    let floor_y = bed.lowest - PELLET_RADIUS;
+    let (_, bulk_density) = bed.core_density(floor_y + d, TUBE_RADIUS - d);
+    let top = bed.top;
     let mass = pellets as f64 * pellet_mass();
     Ok((
         name,

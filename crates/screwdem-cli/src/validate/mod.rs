@@ -617,6 +617,40 @@ fn fit_line(points: &[(f64, f64)]) -> Option<(f64, f64)> {
     Some((my - b * mx, b))
 }
 
+/// One trajectory sample (time `t`) of a bed settled about the vertical (y) axis: its pellets'
+/// centres, the lowest one and the top of the bed (the 97th percentile of centre heights).
+struct SettledBed {
+    centres: Vec<[f64; 3]>,
+    lowest: f64,
+    top: f64,
+}
+
+impl SettledBed {
+    /// The rows of `trajectory.csv` (`header`, `rows`) at time `t` (s).
+    fn at(header: &[String], rows: &[Vec<f64>], t: f64) -> Result<Self, String> {
+        let (ct, cx, cy, cz) = (column(header, "t")?, column(header, "x")?, column(header, "y")?, column(header, "z")?);
+        let centres: Vec<[f64; 3]> =
+            rows.iter().filter(|r| (r[ct] - t).abs() < 1e-9).map(|r| [r[cx], r[cy], r[cz]]).collect();
+        let mut heights: Vec<f64> = centres.iter().map(|c| c[1]).collect();
+        heights.sort_by(f64::total_cmp);
+        let top = heights.get((heights.len() as f64 * 0.97) as usize).copied().ok_or("no trajectory rows")?;
+        Ok(Self { lowest: heights[0], top, centres })
+    }
+
+    /// Bulk density (kg/m³) of the core: the pellets whose centres lie within `r_core` of the
+    /// axis and between `y_lo` and one diameter below the top, over that cylinder's volume;
+    /// with the number of those pellets.
+    fn core_density(&self, y_lo: f64, r_core: f64) -> (usize, f64) {
+        let y_hi = self.top - 2.0 * PELLET_RADIUS;
+        let core = self
+            .centres
+            .iter()
+            .filter(|c| c[1] >= y_lo && c[1] < y_hi && (c[0] * c[0] + c[2] * c[2]).sqrt() < r_core)
+            .count();
+        (core, core as f64 * pellet_mass() / (std::f64::consts::PI * r_core * r_core * (y_hi - y_lo)))
+    }
+}
+
 fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
 }

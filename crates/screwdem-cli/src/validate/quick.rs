@@ -124,21 +124,16 @@ pub(super) fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
     let dir = ctx.run_dir(name);
     // Bulk density from the last trajectory row before the gate opens.
     let (h, rows) = read_numbers(&dir.join("trajectory.csv"))?;
-    let (ct, cx, cy, cz) = (column(&h, "t")?, column(&h, "x")?, column(&h, "y")?, column(&h, "z")?);
+    let ct = column(&h, "t")?;
     let t_before = rows.iter().map(|r| r[ct]).filter(|t| *t < GATE_OPENS - 1e-9).fold(f64::NAN, f64::max);
-    let bed: Vec<&Vec<f64>> = rows.iter().filter(|r| (r[ct] - t_before).abs() < 1e-9).collect();
-    let mut heights: Vec<f64> = bed.iter().map(|r| r[cy]).collect();
-    heights.sort_by(f64::total_cmp);
-    let top = heights.get((heights.len() as f64 * 0.97) as usize).copied().ok_or("no trajectory rows")?;
+    let bed = SettledBed::at(&h, &rows, t_before)?;
     let d = 2.0 * PELLET_RADIUS;
-    let (y_lo, y_hi, r_core) = (2.0 * d, top - d, BIN_RADIUS - d);
-    let core =
-        bed.iter().filter(|r| r[cy] >= y_lo && r[cy] < y_hi && (r[cx] * r[cx] + r[cz] * r[cz]).sqrt() < r_core).count();
-    let rho_b = core as f64 * pellet_mass() / (std::f64::consts::PI * r_core * r_core * (y_hi - y_lo));
+    let (core, rho_b) = bed.core_density(2.0 * d, BIN_RADIUS - d);
+    let top = bed.top;
     // Discharge rate: slope of the discharged mass while the bin empties.
     let (h, stats) = read_numbers(&dir.join("stats.csv"))?;
     let (ts, ms) = (column(&h, "time_s")?, column(&h, "discharged_kg")?);
-    let total = bed.len() as f64 * pellet_mass();
+    let total = bed.centres.len() as f64 * pellet_mass();
     let window: Vec<(f64, f64)> = stats
         .iter()
         .filter(|r| r[ts] >= GATE_OPENS + 0.1 && r[ms] <= 0.6 * total && r[ms] > 0.0)
@@ -222,7 +217,7 @@ pub(super) fn check_beverloo(ctx: &mut Ctx) -> Result<Section, String> {
     }
     s.notes.push(format!(
         "Bed before the gate opened: {} pellets, top of the bed (97th percentile of centre heights) at {:.1} mm; the bed height over the bin diameter is {:.2}.",
-        bed.len(),
+        bed.centres.len(),
         top * 1e3,
         top / (2.0 * BIN_RADIUS)
     ));
