@@ -1,5 +1,6 @@
-//! Janssen's silo (in the quick suite): the load on the floor of a tube of pellets saturates
-//! with the fill, as the wall friction carries the rest of the weight.
+//! Janssen's silo (in the quick suite; the full suite adds a tube twice as wide): the load on
+//! the floor of a tube of pellets saturates with the fill, as the wall friction carries the rest
+//! of the weight.
 //!
 //! Janssen (1895): in a column of diameter D with wall friction μ_w and a constant ratio K of
 //! horizontal to vertical stress, the vertical stress saturates with depth, and the floor
@@ -11,24 +12,70 @@
 use super::*;
 
 const JANSSEN: &str = include_str!("../../../../scenarios/validation/janssen.toml");
-/// Inner radius of the scenario's tube (m).
-const TUBE_RADIUS: f64 = 0.012;
 /// Pellet–steel friction of the scenario.
 const WALL_FRICTION: f64 = 0.28;
 /// Pellet–pellet friction of the scenario.
 const PELLET_FRICTION: f64 = 0.29;
-/// Pellets per run.
-const FILLS: [usize; 3] = [500, 1000, 2000];
-/// Each fill is poured with these seeds and the figures averaged: one random packing of a few
-/// hundred pellets in an 8 d tube scatters its floor load by about ±6 %.
-const SEEDS: [u64; 2] = [13, 14];
-/// The settled pour before the floor moves (s).
-const POURED: (f64, f64) = (0.7, 0.8);
-/// The column sliding steadily down the tube with the floor (s): the Janssen measurement.
-const SLIDING: (f64, f64) = (1.0, 1.3);
-/// The floor stopped again (s).
-const AT_REST: (f64, f64) = (1.35, f64::INFINITY);
 
+/// A tube of the check: its inner radius, the pellets of its three fills and their seeds.
+struct Tube {
+    /// Case-name prefix.
+    name: &'static str,
+    /// Inner radius (m).
+    radius: f64,
+    fills: [usize; 3],
+    /// Each fill is poured with these seeds and the figures averaged.
+    seeds: &'static [u64],
+    /// Overrides of the scenario's geometry and timing for this tube (none: the scenario's own).
+    geometry: &'static [&'static str],
+    /// When the floor is lowered at 1 mm/s (s): the scenario's wall `translation`.
+    lowered: (f64, f64),
+    /// The settled pour before the floor moves (s).
+    poured: (f64, f64),
+    /// The column sliding steadily down the tube with the floor (s): the Janssen measurement.
+    sliding: (f64, f64),
+    /// From when the floor has stopped again (s); to the end of the run.
+    at_rest: f64,
+}
+
+/// The scenario's tube, 8 pellet diameters wide: one random packing of a few hundred pellets
+/// scatters its floor load by about ±6 %, hence two seeds.
+const NARROW: Tube = Tube {
+    name: "janssen",
+    radius: 0.012,
+    fills: [500, 1000, 2000],
+    seeds: &[13, 14],
+    geometry: &[],
+    lowered: (0.8, 1.3),
+    poured: (0.7, 0.8),
+    sliding: (1.0, 1.3),
+    at_rest: 1.35,
+};
+
+/// Twice as wide (16 d), with 8× the pellets, so that every fill has the narrow tube's H/D
+/// (full suite only): whether K depends on the tube's width in pellets. Taller, so that the
+/// largest fill pours loosely (its pellets fall up to 0.62 m). The floor is lowered twice as
+/// far (1 mm): with 0.5 mm the largest fill's load was still falling 0.2 s after the floor
+/// started (0.262 at 1.0 s, 0.231 from 1.15 s), its taller column taking longer to slide.
+const WIDE: Tube = Tube {
+    name: "janssen-wide",
+    radius: 0.024,
+    fills: [4000, 8000, 16000],
+    seeds: &[13],
+    geometry: &[
+        "domain.min=[-0.03, -0.01, -0.03]",
+        "domain.max=[0.03, 0.70, 0.03]",
+        "wall.0.cylinder={ center = [0.0, 0.0, 0.0], axis = [0.0, 1.0, 0.0], radius = 0.024, start = -0.005, end = 0.66, side = \"inside\" }",
+        "wall.1.polygon.vertices=[[-0.025, 0.0, -0.025], [0.025, 0.0, -0.025], [0.025, 0.0, 0.025], [-0.025, 0.0, 0.025]]",
+        "particles.0.pour.region={ cylinder = { center = [0.0, 0.0, 0.0], axis = [0.0, 1.0, 0.0], radius = 0.0224, start = 0.0016, end = 0.62 } }",
+        "wall.1.translation={ velocity = [0.0, -1.0e-3, 0.0], from = 0.8, until = 1.8 }",
+        "time.duration=2.1",
+    ],
+    lowered: (0.8, 1.8),
+    poured: (0.7, 0.8),
+    sliding: (1.3, 1.8),
+    at_rest: 1.85,
+};
 /// Janssen's apparent mass on the floor, M_app = M_sat·(1 − exp(−M/M_sat)) (any mass unit).
 pub(super) fn janssen_apparent_mass(mass: f64, saturation: f64) -> f64 {
     saturation * -(-mass / saturation).exp_m1()
@@ -83,21 +130,23 @@ fn window_mean(header: &[String], rows: &[Vec<f64>], name: &str, (from, to): (f6
     mean(&inside).ok_or_else(|| format!("no `{name}` rows in {from}–{to} s"))
 }
 
-fn run_column(ctx: &mut Ctx, pellets: usize, seed: u64) -> Result<(String, Column), String> {
-    let name = format!("janssen-{pellets}-seed-{seed}");
+fn run_column(ctx: &mut Ctx, tube: &Tube, pellets: usize, seed: u64) -> Result<(String, Column), String> {
+    let name = format!("{}-{pellets}-seed-{seed}", tube.name);
     let ids: Vec<String> = (0..pellets).map(|i| i.to_string()).collect();
-    let overrides = sets(&[
+    let mut overrides = sets(&[
         &format!("seed={seed}"),
         &format!("particles.0.pour.count={pellets}"),
         "output.interval=0.01",
         &format!("output.trajectory={{ ids = [{}], interval = 0.35 }}", ids.join(", ")),
     ]);
+    overrides.extend(sets(tube.geometry));
     ctx.case(&name, JANSSEN, &overrides)?;
     let dir = ctx.run_dir(&name);
     let (h, rows) = read_numbers(&dir.join("walls.csv"))?;
     let load = |wall: &str, window| window_mean(&h, &rows, &format!("{wall}_fy_n"), window).map(|f| -f / G);
-    let (poured_floor_mass, floor_mass) = (load("floor", POURED)?, load("floor", SLIDING)?);
-    let (rest_floor_mass, rest_tube_mass) = (load("floor", AT_REST)?, load("tube", AT_REST)?);
+    let at_rest = (tube.at_rest, f64::INFINITY);
+    let (poured_floor_mass, floor_mass) = (load("floor", tube.poured)?, load("floor", tube.sliding)?);
+    let (rest_floor_mass, rest_tube_mass) = (load("floor", at_rest)?, load("tube", at_rest)?);
     // The settled column at the last trajectory sample: height from the top 3 % of centres,
     // bulk density in the core one diameter clear of the tube, the floor and the surface.
     let (h, rows) = read_numbers(&dir.join("trajectory.csv"))?;
@@ -105,7 +154,7 @@ fn run_column(ctx: &mut Ctx, pellets: usize, seed: u64) -> Result<(String, Colum
     let bed = SettledBed::at(&h, &rows, rows.iter().map(|r| r[ct]).fold(f64::NAN, f64::max))?;
     let d = 2.0 * PELLET_RADIUS;
     let floor_y = bed.lowest - PELLET_RADIUS;
-    let (_, bulk_density) = bed.core_density(floor_y + d, TUBE_RADIUS - d);
+    let (_, bulk_density) = bed.core_density(floor_y + d, tube.radius - d);
     let top = bed.top;
     let mass = pellets as f64 * pellet_mass();
     Ok((
@@ -140,30 +189,83 @@ impl Column {
     }
 }
 
+/// What one tube gave: its diameter, the fitted saturation mass and Janssen's K.
+struct TubeFit {
+    diameter: f64,
+    saturation: f64,
+    k: f64,
+}
+
 pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
-    let diameter = 2.0 * TUBE_RADIUS;
+    let tubes: &[&Tube] = if ctx.quick { &[&NARROW] } else { &[&NARROW, &WIDE] };
+    let describe = |t: &Tube| {
+        format!(
+            "D = {:.0} mm = {:.0} d: {} pellets, each poured with seed{} {}, the floor lowered from {} to {} s \
+             and its load averaged over {}–{} s",
+            2e3 * t.radius,
+            t.radius / PELLET_RADIUS,
+            t.fills.map(|n| n.to_string()).join(", "),
+            if t.seeds.len() > 1 { "s" } else { "" },
+            t.seeds.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(" and "),
+            t.lowered.0,
+            t.lowered.1,
+            t.sliding.0,
+            t.sliding.1
+        )
+    };
     let mut s = Section::new(
         "janssen",
         "Janssen's silo: the floor's load saturates with the fill",
         format!(
-            "{} pellets, each poured with seeds {} (d = 3 mm, μ = {PELLET_FRICTION}, K1 = 375 N/m, e = 0.5) poured into a vertical steel tube \
-             (D = {:.0} mm = 8 d, μ_w = {WALL_FRICTION}) settle on a floor that is then lowered at 1 mm/s for \
-             0.5 mm (0.8–1.3 s, a wall `translation`), so that the column slides down the tube and the wall \
+            "The paper's pellets (d = 3 mm, μ = {PELLET_FRICTION}, K1 = 375 N/m, e = 0.5) poured into a vertical steel \
+             tube (μ_w = {WALL_FRICTION}) settle on a floor that is then lowered at 1 mm/s (a wall `translation`), \
+             so that the column slides down the tube and the wall \
              friction is fully mobilised upward, as Janssen assumes (a poured column's need not be: pours from tens \
              of diameters can leave the floor carrying more than the weight, the reverse Janssen effect). The \
-             floor's load while the column slides (`walls.csv`, averaged over 1.0–1.3 s) is compared with Janssen (1895), M_app = M_sat·(1 − exp(−M/M_sat)), \
-             M_sat = ρ_b·π·D³/(16·μ_w·K), fitted with its one parameter M_sat to the seeds' mean.",
-            FILLS.map(|n| n.to_string()).join(", "),
-            SEEDS.map(|n| n.to_string()).join(" and "),
-            diameter * 1e3
+             floor's load while the column slides (`walls.csv`) is compared with Janssen (1895), M_app = M_sat·(1 − exp(−M/M_sat)), \
+             M_sat = ρ_b·π·D³/(16·μ_w·K), fitted with its one parameter M_sat to the seeds' mean of each tube. {}.",
+            tubes.iter().map(|t| describe(t)).collect::<Vec<_>>().join("; ")
         ),
     );
+    let mut fits = Vec::new();
+    for tube in tubes {
+        fits.push(measure_tube(ctx, tube, &mut s)?);
+    }
+    if let [narrow, wide] = &fits[..] {
+        s.rows.push(
+            Row::new(
+                "Janssen's K against the tube's width",
+                "falls toward Jaky's at-rest value as the tube widens (wall ordering fades)",
+                "Janssen's K is a bulk property only for D ≫ d",
+            )
+            .ours(format!(
+                "{:.0} d: K = {:.2}; {:.0} d: K = {:.2} (M_sat {:.0} and {:.0} pellets, ratio {:.2} against D³'s {:.0})",
+                narrow.diameter / (2.0 * PELLET_RADIUS),
+                narrow.k,
+                wide.diameter / (2.0 * PELLET_RADIUS),
+                wide.k,
+                narrow.saturation / pellet_mass(),
+                wide.saturation / pellet_mass(),
+                wide.saturation / narrow.saturation,
+                (wide.diameter / narrow.diameter).powi(3)
+            ))
+            .tol("— (the trend is the finding)")
+            .verdict(Verdict::Info),
+        );
+    }
+    Ok(s)
+}
+
+/// Runs one tube's fills, adds its rows and plot to `s`, and returns its fit.
+fn measure_tube(ctx: &mut Ctx, tube: &Tube, s: &mut Section) -> Result<TubeFit, String> {
+    let diameter = 2.0 * tube.radius;
+    let label = format!("D = {:.0} mm", diameter * 1e3);
     let mut columns = Vec::new();
     let mut spread: f64 = 0.0;
-    for pellets in FILLS {
+    for pellets in tube.fills {
         let mut runs = Vec::new();
-        for seed in SEEDS {
-            let (name, c) = run_column(ctx, pellets, seed)?;
+        for &seed in tube.seeds {
+            let (name, c) = run_column(ctx, tube, pellets, seed)?;
             s.runs.push(name);
             runs.push(c);
         }
@@ -177,7 +279,7 @@ pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
         columns.iter().map(|c| ((c.rest_floor_mass + c.rest_tube_mass) / c.mass - 1.0).abs()).fold(0.0, f64::max);
     s.rows.push(
         Row::new(
-            "floor + tube loads against the weight at rest (1.35 s on), every fill",
+            format!("{label}: floor + tube loads against the weight at rest ({} s on), every fill", tube.at_rest),
             "1 (static equilibrium)",
             "Newton",
         )
@@ -187,36 +289,49 @@ pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
     );
     let points: Vec<(f64, f64)> = columns.iter().map(|c| (c.mass, c.floor_mass)).collect();
     let saturation = fit_janssen(&points).ok_or("no Janssen fit: a floor carries nothing")?;
+    let seeds = match tube.seeds.len() {
+        1 => "one seed".to_string(),
+        n => format!("mean of {n} seeds"),
+    };
     for c in &columns {
         let fit = janssen_apparent_mass(c.mass, saturation);
         s.rows.push(
             Row::new(
-                format!("{} pellets (H = {:.1} D): floor load M_app/M while sliding", c.pellets, c.height / diameter),
+                format!(
+                    "{label}, {} pellets (H = {:.1} D): floor load M_app/M while sliding",
+                    c.pellets,
+                    c.height / diameter
+                ),
                 format!("{:.3} (Janssen fit)", fit / c.mass),
                 source,
             )
-            .ours(format!("{:.3} (mean of {} seeds)", c.floor_mass / c.mass, SEEDS.len()))
+            .ours(format!("{:.3} ({seeds})", c.floor_mass / c.mass))
             .diff(pct(c.floor_mass, fit))
             .tol("±10 %")
             .verdict(Verdict::of((c.floor_mass / fit - 1.0).abs() <= 0.1)),
         );
     }
-    s.rows.push(
-        Row::new("seed-to-seed scatter of M_app/M", "—", "this check")
-            .ours(format!("up to ±{:.1} % about the seeds' mean", 100.0 * spread))
-            .tol("— (the sampling error of one fill)")
-            .verdict(Verdict::Info),
-    );
+    if tube.seeds.len() > 1 {
+        s.rows.push(
+            Row::new(format!("{label}: seed-to-seed scatter of M_app/M"), "—", "this check")
+                .ours(format!("up to ±{:.1} % about the seeds' mean", 100.0 * spread))
+                .tol("— (the sampling error of one fill)")
+                .verdict(Verdict::Info),
+        );
+    }
     let falling = columns.windows(2).all(|w| w[1].floor_mass / w[1].mass < w[0].floor_mass / w[0].mass);
     s.rows.push(
-        Row::new("M_app/M as the fill grows", "falls (the wall carries a growing share)", source)
+        Row::new(format!("{label}: M_app/M as the fill grows"), "falls (the wall carries a growing share)", source)
             .ours(columns.iter().map(|c| format!("{:.3}", c.floor_mass / c.mass)).collect::<Vec<_>>().join(" → "))
             .tol("strictly falling")
             .verdict(Verdict::of(falling)),
     );
     s.rows.push(
         Row::new(
-            "floor load M_app/M poured (0.7–0.8 s) and stopped again (1.35 s on)",
+            format!(
+                "{label}: floor load M_app/M poured ({}–{} s) and stopped again ({} s on)",
+                tube.poured.0, tube.poured.1, tube.at_rest
+            ),
             "poured: any (a pour's wall friction points every way); stopped: near the sliding value",
             "Janssen's assumption; the reverse Janssen effect of pours",
         )
@@ -238,7 +353,7 @@ pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
     let (rankine, jaky) = ((1.0 - phi.sin()) / (1.0 + phi.sin()), 1.0 - phi.sin());
     s.rows.push(
         Row::new(
-            "Janssen's K from the fitted M_sat",
+            format!("{label}: Janssen's K from the fitted M_sat"),
             format!(
                 "Rankine active {rankine:.2}, Jaky at rest {jaky:.2} (φ = atan μ = {:.1}°); lower where the wall \
                  friction is not fully mobilised",
@@ -255,7 +370,8 @@ pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
         .tol("— (K is the fit's parameter)")
         .verdict(Verdict::Info),
     );
-    let mut plot = LinePlot::new("Janssen's silo, D = 24 mm", "pellets in the tube (g)", "load on the floor (g)");
+    let mut plot =
+        LinePlot::new(format!("Janssen's silo, {label}"), "pellets in the tube (g)", "load on the floor (g)");
     plot.legend = SeriesLabelPosition::UpperLeft;
     let largest = columns.iter().map(|c| c.mass).fold(0.0, f64::max) * 1.1;
     let curve = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
@@ -267,10 +383,13 @@ pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
             .styled(Style::Line),
     );
     plot.curves.push(Curve::new("screwdem", columns.iter().map(|c| (c.mass * 1e3, c.floor_mass * 1e3)).collect()));
-    if let Some(f) = ctx.figure("janssen", &plot) {
-        s.figures.push((f, "Floor load against the fill, with Janssen's law fitted and the hydrostatic line.".into()));
+    if let Some(f) = ctx.figure(tube.name, &plot) {
+        s.figures.push((
+            f,
+            format!("{label}: floor load against the fill, with Janssen's law fitted and the hydrostatic line."),
+        ));
     }
-    Ok(s)
+    Ok(TubeFit { diameter, saturation, k })
 }
 
 #[cfg(test)]
@@ -294,5 +413,22 @@ mod tests {
         let single: Vec<f64> = noisy.iter().map(|&p| fit_janssen(&[p]).unwrap()).collect();
         assert!(fitted > single[1].min(single[0]) && fitted < single[1].max(single[0]), "{fitted} vs {single:?}");
         assert_eq!(fit_janssen(&[(0.01, 0.0)]), None, "a floor carrying nothing has no fit");
+    }
+
+    /// The wide tube's overrides make a valid scenario whose largest fill pours inside the
+    /// wider tube, some pellets beyond the narrow tube's radius and above its top.
+    #[test]
+    fn the_wide_tube_pours_its_largest_fill_inside_it() {
+        let pellets = WIDE.fills[2];
+        let mut overrides = sets(&[&format!("particles.0.pour.count={pellets}")]);
+        overrides.extend(sets(WIDE.geometry));
+        let text = apply_overrides("janssen-wide", JANSSEN, &overrides).unwrap();
+        let sim = Scenario::parse("janssen-wide", &text).unwrap().build().unwrap();
+        let p = &sim.particles;
+        assert_eq!(p.len(), pellets);
+        let radial = |s: usize| p.position[s].x.hypot(p.position[s].z);
+        assert!((0..p.len()).all(|s| radial(s) + p.radius[s] <= WIDE.radius && p.position[s].y > 0.0));
+        assert!((0..p.len()).any(|s| radial(s) > NARROW.radius), "the pour fills the wider section");
+        assert!((0..p.len()).any(|s| p.position[s].y > 0.38), "the pour rises above the narrow tube's top");
     }
 }

@@ -210,7 +210,7 @@ const CHECKS: &[CheckDef] = &[
         name: "janssen",
         quick: true,
         full: true,
-        summary: "Janssen's silo: the floor's load saturates with the fill",
+        summary: "Janssen's silo: the floor's load saturates with the fill (full suite: also a tube twice as wide)",
         run: check_janssen,
     },
     CheckDef {
