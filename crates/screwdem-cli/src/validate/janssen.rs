@@ -235,21 +235,23 @@ pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
         s.rows.push(
             Row::new(
                 "Janssen's K against the tube's width",
-                "falls toward Jaky's at-rest value as the tube widens (wall ordering fades)",
-                "Janssen's K is a bulk property only for D ≫ d",
+                format!(
+                    "one K for both: M_sat ∝ D³, a ratio of {:.0} (a narrow tube's ordered wall layer could make K depend on D/d)",
+                    (wide.diameter / narrow.diameter).powi(3)
+                ),
+                "Janssen 1895",
             )
             .ours(format!(
-                "{:.0} d: K = {:.2}; {:.0} d: K = {:.2} (M_sat {:.0} and {:.0} pellets, ratio {:.2} against D³'s {:.0})",
+                "{:.0} d: K = {:.2}; {:.0} d: K = {:.2} (M_sat {:.0} and {:.0} pellets, a ratio of {:.2})",
                 narrow.diameter / (2.0 * PELLET_RADIUS),
                 narrow.k,
                 wide.diameter / (2.0 * PELLET_RADIUS),
                 wide.k,
                 narrow.saturation / pellet_mass(),
                 wide.saturation / pellet_mass(),
-                wide.saturation / narrow.saturation,
-                (wide.diameter / narrow.diameter).powi(3)
+                wide.saturation / narrow.saturation
             ))
-            .tol("— (the trend is the finding)")
+            .tol("— (one width step, one seed for the wide tube)")
             .verdict(Verdict::Info),
         );
     }
