@@ -417,6 +417,24 @@ mod tests {
         assert_eq!(fit_janssen(&[(0.01, 0.0)]), None, "a floor carrying nothing has no fit");
     }
 
+    /// Each tube's windows follow its scenario's floor motion: the floor moves at 1 mm/s over
+    /// `lowered`, after the poured window and around the sliding one, and stops before the
+    /// at-rest window, which ends with the run.
+    #[test]
+    fn each_tube_times_its_windows_by_its_floor_motion() {
+        for tube in [&NARROW, &WIDE] {
+            let text = apply_overrides(tube.name, JANSSEN, &sets(tube.geometry)).unwrap();
+            let scenario = Scenario::parse(tube.name, &text).unwrap();
+            let sim = scenario.build_empty().unwrap();
+            let motion = sim.walls[1].translation.expect("the floor is lowered");
+            assert_eq!((motion.from, motion.until), tube.lowered, "{}", tube.name);
+            assert_eq!(motion.velocity, glam::DVec3::new(0.0, -1.0e-3, 0.0), "{}", tube.name);
+            let (from, until) = tube.lowered;
+            assert!(tube.poured.1 <= from && from < tube.sliding.0 && tube.sliding.1 <= until, "{}", tube.name);
+            assert!(until < tube.at_rest && tube.at_rest + 0.2 <= scenario.duration, "{}", tube.name);
+        }
+    }
+
     /// The wide tube's overrides make a valid scenario whose largest fill pours inside the
     /// wider tube, some pellets beyond the narrow tube's radius and above its top.
     #[test]
