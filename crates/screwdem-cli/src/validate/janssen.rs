@@ -419,13 +419,25 @@ mod tests {
 
     /// Each tube's windows follow its scenario's floor motion: the floor moves at 1 mm/s over
     /// `lowered`, after the poured window and around the sliding one, and stops before the
-    /// at-rest window, which ends with the run.
+    /// at-rest window, which ends with the run. Its wall has the tube's `radius`, which sets
+    /// D in M_sat: a pellet 0.5 mm from the wall (measured with the tube's radius) overlaps it
+    /// by 1 mm − 0.5 mm, and one 0.5 mm farther in does not touch it.
     #[test]
-    fn each_tube_times_its_windows_by_its_floor_motion() {
+    fn each_tube_has_its_radius_and_times_its_windows_by_its_floor_motion() {
         for tube in [&NARROW, &WIDE] {
             let text = apply_overrides(tube.name, JANSSEN, &sets(tube.geometry)).unwrap();
             let scenario = Scenario::parse(tube.name, &text).unwrap();
             let sim = scenario.build_empty().unwrap();
+            let (wall, pose) = (&sim.walls[0], sim.walls[0].pose(0.0));
+            let overlaps = |gap: f64| {
+                let mut found = Vec::new();
+                let centre = glam::DVec3::new(tube.radius - gap, 0.1, 0.0);
+                wall.contacts_at(&pose, centre, 1e-3, 0.0, |c| found.push(c.overlap));
+                found
+            };
+            let touching = overlaps(5e-4);
+            assert!(touching.len() == 1 && (touching[0] - 5e-4).abs() < 1e-12, "{}: {touching:?}", tube.name);
+            assert!(overlaps(1.5e-3).is_empty(), "{}", tube.name);
             let motion = sim.walls[1].translation.expect("the floor is lowered");
             assert_eq!((motion.from, motion.until), tube.lowered, "{}", tube.name);
             assert_eq!(motion.velocity, glam::DVec3::new(0.0, -1.0e-3, 0.0), "{}", tube.name);
