@@ -104,6 +104,13 @@ fn mm(v: f64) -> String {
     if (x - x.round()).abs() < 5e-3 { format!("{:.0} mm", x) } else { format!("{:.2} mm", x) }
 }
 
+/// A station s (in barrel diameters) for a label: whole diameters without decimals ("5 D"),
+/// others to two ("7.50 D"), so that a longer torpedo's barrel end is not rounded to a
+/// whole diameter.
+fn diameters(s: f64) -> String {
+    if (s - s.round()).abs() < 5e-3 { format!("{:.0} D", s) } else { format!("{:.2} D", s) }
+}
+
 /// The labelled picture of a scenario's walls (meshed by [`crate::geometry::wall_meshes`] at time
 /// `time`), `width` × `height` pixels. For an extruder the walls are named and dimensioned and
 /// the view is cut as [`PictureView`] says; other scenarios get their walls labelled by name.
@@ -414,15 +421,18 @@ fn extruder_picture(
                             .toward(0.5, 1.0, 70.0),
                     );
                     scene.labels.push(
-                        Label::new(DVec3::new(0.0, 0.0, t1), format!("restricted exit, s = {:.1} D", (t1 - s0) / d))
-                            .toward(1.0, -0.4, 60.0),
+                        Label::new(
+                            DVec3::new(0.0, 0.0, t1),
+                            format!("restricted exit, s = {}", diameters((t1 - s0) / d)),
+                        )
+                        .toward(1.0, -0.4, 60.0),
                     );
                 }
                 None if info.periodic_leads.is_none() => {
                     scene.labels.push(
                         Label::new(
                             DVec3::new(0.0, rb, parts.barrel_end),
-                            format!("open exit, s = {:.0} D", (parts.barrel_end - s0) / d),
+                            format!("open exit, s = {}", diameters((parts.barrel_end - s0) / d)),
                         )
                         .toward(1.0, 0.5, 60.0),
                     );
@@ -581,7 +591,7 @@ fn extruder_picture(
             scene.labels.push(
                 Label::new(
                     DVec3::new(0.0, rs, flights_end),
-                    format!("end of the flights, s = {:.0} D", (flights_end - s0) / d),
+                    format!("end of the flights, s = {}", diameters((flights_end - s0) / d)),
                 )
                 .toward(-0.4, 1.0, 90.0),
             );
@@ -616,15 +626,18 @@ fn extruder_picture(
                     scene.labels.push(
                         Label::new(
                             DVec3::new(0.0, 0.0, t1),
-                            format!("barrel end, s = {:.0} D:\npellets leave through the gap", (t1 - s0) / d),
+                            format!("barrel end, s = {}:\npellets leave through the gap", diameters((t1 - s0) / d)),
                         )
                         .toward(1.0, 0.3, 60.0),
                     );
                 }
                 None => {
                     scene.labels.push(
-                        Label::new(DVec3::new(0.0, 0.0, z_end), format!("open exit, s = {:.0} D", (z_end - s0) / d))
-                            .toward(1.0, 0.3, 60.0),
+                        Label::new(
+                            DVec3::new(0.0, 0.0, z_end),
+                            format!("open exit, s = {}", diameters((z_end - s0) / d)),
+                        )
+                        .toward(1.0, 0.3, 60.0),
                     );
                 }
             }
@@ -667,6 +680,15 @@ fn rotation_arrow(scene: &mut Scene, z: f64, radius: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Stations keep their fraction: a 2 D torpedo's barrel end reads 7.50 D, not 8 D.
+    #[test]
+    fn station_labels_round_only_whole_diameters() {
+        assert_eq!(diameters(5.0), "5 D");
+        assert_eq!(diameters(6.0 + 1e-12), "6 D");
+        assert_eq!(diameters(7.5), "7.50 D");
+        assert_eq!(diameters(5.25), "5.25 D");
+    }
 
     #[test]
     fn the_feed_section_of_the_paper_machine_shows_the_hatched_screw() {
