@@ -259,3 +259,27 @@ fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
     let mean = rolling.iter().sum::<f64>() / rolling.len() as f64;
     assert!(mean < 0.15 * FRICTION, "rolling: mean |F_t|/N = {mean}");
 }
+
+/// A contact that ends leaves nothing behind: once the pair separates, its history is cleared
+/// and both bodies gather zero force, torque and heat from it (the gather adds every listed
+/// pair's output without testing whether it touches).
+#[test]
+fn a_pair_that_separates_gathers_nothing() {
+    let table = law_table(walton_law(K1, 0.5, FRICTION));
+    let domain = Domain::default();
+    let (mut p, mut pairs) = touching_pair(1.0e-5);
+    p.velocity[0] = DVec3::new(0.0, 0.0, 1e-3);
+    for _ in 0..10 {
+        pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+    }
+    let (f, t, _) = pairs.gather(1);
+    assert!(f.x > 0.0 && f.z > 0.0 && t.length() > 0.0, "touching and sheared: force {f}, torque {t}");
+    p.position[1].x += 2.0e-5;
+    pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+    assert!(!pairs.touching[0]);
+    assert_eq!(pairs.history[0], Default::default());
+    for s in 0..2 {
+        let (f, t, q) = pairs.gather(s);
+        assert!(f == DVec3::ZERO && t == DVec3::ZERO && q == 0.0, "body {s}: force {f}, torque {t}, heat {q}");
+    }
+}
