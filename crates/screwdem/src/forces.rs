@@ -58,8 +58,7 @@ const PAIR_BLOCK: usize = 256;
 
 /// Evaluates all candidate pairs, updating histories: body i's share is summed per particle
 /// in pair order into `pairs.i_sums`, body j's share goes to `pairs.output` for its gather.
-/// The output slots of touching pairs (`pairs.touching`) are written, and those of pairs that
-/// stop touching zeroed, so that the gather may add every slot without testing the flag.
+/// Only the output slots of touching pairs (`pairs.touching`) are written.
 ///
 /// Overlap α = R_i + R_j − |d|, normal n = d/|d| with d the minimum-image x_i − x_j. The contact
 /// point lies at mid-overlap, at lever arms l_i = R_i − α/2 and l_j = R_j − α/2 (l_i + l_j = |d|,
@@ -100,11 +99,13 @@ pub fn pair_forces(
             let pairs = first[a] as usize..first[a + 1] as usize;
             for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
                 let b = b as usize;
-                let slots = (&mut hist[local], &mut touch[local], &mut out[local]);
-                if let Some((o, torque_i)) = evaluate_pair(&body_i, p, b, laws, domain, dt, heat, slots) {
+                if let Some((o, torque_i)) =
+                    evaluate_pair(&body_i, p, b, laws, domain, dt, heat, &mut hist[local], &mut touch[local])
+                {
                     own.force += o.force;
                     own.torque += torque_i;
                     own.heat += o.heat;
+                    out[local] = o;
                 }
             }
             *sum = own;
@@ -112,10 +113,8 @@ pub fn pair_forces(
     });
 }
 
-/// One candidate pair (body i, and slot `b` = j) with its history, touching flag and output
-/// slot: `None` when it does not touch (a contact that ends clears its history and zeroes its
-/// output, so the output of a pair not touching is always zero), else body j's output (also
-/// written to the slot) and the torque on i.
+/// One candidate pair (body i, and slot `b` = j): `None` when it does not touch (its history is
+/// then cleared), else body j's output and the torque on i.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_pair(
@@ -126,7 +125,8 @@ fn evaluate_pair(
     domain: &Domain,
     dt: f64,
     heat: Option<&HeatModel>,
-    (hist, touch, out): (&mut ContactHistory, &mut bool, &mut PairOutput),
+    hist: &mut ContactHistory,
+    touch: &mut bool,
 ) -> Option<(PairOutput, DVec3)> {
     let d = domain.minimum_image(i.position - p.position[b]);
     let radius_sum = i.radius + p.radius[b];
@@ -135,7 +135,6 @@ fn evaluate_pair(
         if *touch {
             *hist = ContactHistory::default();
             *touch = false;
-            *out = PairOutput::default();
         }
         return None;
     }
@@ -162,8 +161,7 @@ fn evaluate_pair(
         let radius = h.pair_radius(i.radius, j.radius, dist);
         h.pair_conductance(i.material, j.material, radius) * (p.temperature[b] - p.temperature[i.slot])
     });
-    *out = PairOutput { force: f.total(n), torque_j: -lever_j * n_cross_ft, heat };
-    Some((*out, -lever_i * n_cross_ft))
+    Some((PairOutput { force: f.total(n), torque_j: -lever_j * n_cross_ft, heat }, -lever_i * n_cross_ft))
 }
 
 /// Evaluates all particle–wall entries into `contacts.output`, updating feature histories.

@@ -63,8 +63,8 @@ pub struct PairContacts {
     pub history: Vec<ContactHistory>,
     /// Whether the pair touched at the last evaluation (its history is live).
     pub touching: Vec<bool>,
-    /// Per pair, body j's share of the last evaluation; zero for a pair that does not touch
-    /// (zeroed at each rebuild and when a contact ends), so the gather adds it unconditionally.
+    /// Per pair, body j's share of the last evaluation (slots of pairs that do not touch hold
+    /// stale values and are never read).
     pub output: Vec<PairOutput>,
     /// Per particle slot, its share as body i of the last evaluation.
     pub i_sums: Vec<PairSum>,
@@ -131,7 +131,6 @@ impl PairContacts {
                 }
             })
             .unzip_into_vecs(&mut self.history, &mut self.touching);
-        self.output.clear();
         self.output.resize(pairs.len(), PairOutput::default());
         self.i_sums.clear();
         self.i_sums.resize(n, PairSum::default());
@@ -156,16 +155,18 @@ impl PairContacts {
     }
 
     /// Sum of the pair forces, torques and heat flows acting on particle slot `s`, in a fixed
-    /// order: its pairs as body j in pair order, then its sum as body i. The pairs that do not
-    /// touch add their zero output: no test of the touching flag, whose scattered load and
-    /// unpredictable branch would stand before every output load.
+    /// order: its pairs as body j in pair order (touching pairs only), then its sum as body i.
     #[inline]
     pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
         let mut f = DVec3::ZERO;
         let mut t = DVec3::ZERO;
         let mut q = 0.0;
         for &k in &self.j_refs[self.j_offsets[s] as usize..self.j_offsets[s + 1] as usize] {
-            let out = &self.output[k as usize];
+            let k = k as usize;
+            if !self.touching[k] {
+                continue;
+            }
+            let out = &self.output[k];
             f -= out.force;
             t += out.torque_j;
             q -= out.heat;

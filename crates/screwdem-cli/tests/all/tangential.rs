@@ -261,8 +261,8 @@ fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
 }
 
 /// A contact that ends leaves nothing behind: once the pair separates, its history is cleared
-/// and both bodies gather zero force, torque and heat from it (the gather adds every listed
-/// pair's output without testing whether it touches).
+/// and both bodies gather zero force, torque and heat from it (its output slot still holds the
+/// last force; the gather must skip it).
 #[test]
 fn a_pair_that_separates_gathers_nothing() {
     let table = law_table(walton_law(K1, 0.5, FRICTION));
