@@ -139,14 +139,19 @@ pub struct WallLoadFigure {
     pub name: String,
     pub force_n: [f64; 3],
     pub torque_n_m: [f64; 3],
+    /// Sum of the normal-force magnitudes of the particles' contacts with the wall (N).
+    pub normal_n: f64,
 }
 
-/// Header of `walls.csv`: `time_s`, then six columns per wall in scenario order, the force (N)
-/// and the torque (N·m) that the particles exert on it: `NAME_fx_n` … `NAME_tz_n_m`.
+/// Header of `walls.csv`: `time_s`, then seven columns per wall in scenario order, the force (N)
+/// and the torque (N·m) that the particles exert on it and the sum of their contacts' normal
+/// forces (N): `NAME_fx_n` … `NAME_tz_n_m`, `NAME_normal_n`.
 fn wall_columns(sim: &Simulation) -> Vec<String> {
     let mut columns = vec!["time_s".to_string()];
     for w in &sim.walls {
-        columns.extend(["fx_n", "fy_n", "fz_n", "tx_n_m", "ty_n_m", "tz_n_m"].map(|c| format!("{}_{c}", w.name)));
+        columns.extend(
+            ["fx_n", "fy_n", "fz_n", "tx_n_m", "ty_n_m", "tz_n_m", "normal_n"].map(|c| format!("{}_{c}", w.name)),
+        );
     }
     columns
 }
@@ -163,6 +168,7 @@ fn wall_row(sim: &Simulation) -> Vec<f64> {
         let load = wall_load(sim, k);
         row.extend(load.force.to_array());
         row.extend(load.torque.to_array());
+        row.push(load.normal);
     }
     row
 }
@@ -174,7 +180,12 @@ fn wall_load_figures(sim: &Simulation) -> Vec<WallLoadFigure> {
         .enumerate()
         .map(|(k, w)| {
             let load = wall_load(sim, k);
-            WallLoadFigure { name: w.name.clone(), force_n: load.force.to_array(), torque_n_m: load.torque.to_array() }
+            WallLoadFigure {
+                name: w.name.clone(),
+                force_n: load.force.to_array(),
+                torque_n_m: load.torque.to_array(),
+                normal_n: load.normal,
+            }
         })
         .collect()
 }

@@ -106,6 +106,9 @@ pub struct WallLoad {
     pub force: DVec3,
     /// Torque on the wall about its rotation origin (world origin if static) (N·m).
     pub torque: DVec3,
+    /// Sum of the normal-force magnitudes N of the particles' contacts with the wall (N): what
+    /// the friction in `force` is mobilised against (Σ|F_t| ≤ μ·ΣN).
+    pub normal: f64,
 }
 
 /// Why a simulation cannot be set up.
@@ -416,6 +419,7 @@ impl Simulation {
             let arm = self.particles.position[s as usize] - self.ws.poses[w as usize].origin();
             load.force -= o.force;
             load.torque -= arm.cross(o.force) + o.torque;
+            load.normal += o.normal_force;
         }
         self.ws.wall_loads = loads;
     }

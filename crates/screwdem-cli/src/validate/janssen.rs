@@ -6,8 +6,9 @@
 //! horizontal to vertical stress, the vertical stress saturates with depth, and the floor
 //! carries the apparent mass M_app = M_sat·(1 − exp(−M/M_sat)) of a fill M, with
 //! M_sat = ρ_b·π·D³/(16·μ_w·K) (ρ_b the bulk density). The assumption is that the wall friction
-//! is fully mobilised upward, which the scenario arranges by lowering the floor slowly: the
-//! column slides down the tube, as in the moving-wall experiments of Bertho et al. (2003).
+//! is fully mobilised upward, which the scenario seeks by lowering the floor slowly: the
+//! column slides down the tube, as in the moving-wall experiments of Bertho et al. (2003). How
+//! fully it is mobilised is measured (the tube's −F_y/ΣN from `walls.csv`).
 
 use super::*;
 
@@ -119,6 +120,8 @@ struct Column {
     floor_mass: f64,
     rest_floor_mass: f64,
     rest_tube_mass: f64,
+    /// The friction the column mobilises on the tube while it slides: −F_y/ΣN of the tube.
+    tube_friction: f64,
     height: f64,
     bulk_density: f64,
 }
@@ -147,6 +150,8 @@ fn run_column(ctx: &mut Ctx, tube: &Tube, pellets: usize, seed: u64) -> Result<(
     let at_rest = (tube.at_rest, f64::INFINITY);
     let (poured_floor_mass, floor_mass) = (load("floor", tube.poured)?, load("floor", tube.sliding)?);
     let (rest_floor_mass, rest_tube_mass) = (load("floor", at_rest)?, load("tube", at_rest)?);
+    let tube_friction =
+        -window_mean(&h, &rows, "tube_fy_n", tube.sliding)? / window_mean(&h, &rows, "tube_normal_n", tube.sliding)?;
     // The settled column at the last trajectory sample: height from the top 3 % of centres,
     // bulk density in the core one diameter clear of the tube, the floor and the surface.
     let (h, rows) = read_numbers(&dir.join("trajectory.csv"))?;
@@ -166,6 +171,7 @@ fn run_column(ctx: &mut Ctx, tube: &Tube, pellets: usize, seed: u64) -> Result<(
             floor_mass,
             rest_floor_mass,
             rest_tube_mass,
+            tube_friction,
             height: top + PELLET_RADIUS - floor_y,
             bulk_density,
         },
@@ -183,6 +189,7 @@ impl Column {
             floor_mass: avg(|c| c.floor_mass),
             rest_floor_mass: avg(|c| c.rest_floor_mass),
             rest_tube_mass: avg(|c| c.rest_tube_mass),
+            tube_friction: avg(|c| c.tube_friction),
             height: avg(|c| c.height),
             bulk_density: avg(|c| c.bulk_density),
         }
@@ -219,9 +226,10 @@ pub(super) fn check_janssen(ctx: &mut Ctx) -> Result<Section, String> {
         format!(
             "The paper's pellets (d = 3 mm, μ = {PELLET_FRICTION}, K1 = 375 N/m, e = 0.5) poured into a vertical steel \
              tube (μ_w = {WALL_FRICTION}) settle on a floor that is then lowered at 1 mm/s (a wall `translation`), \
-             so that the column slides down the tube and the wall \
-             friction is fully mobilised upward, as Janssen assumes (a poured column's need not be: pours from tens \
-             of diameters can leave the floor carrying more than the weight, the reverse Janssen effect). The \
+             so that the column slides down the tube and the wall friction is mobilised upward, as Janssen \
+             assumes (a poured column's need not be: pours from tens of diameters can leave the floor carrying \
+             more than the weight, the reverse Janssen effect); how fully, the tube's friction over its \
+             contacts' normal force (−F_y/ΣN, `walls.csv`) tells. The \
              floor's load while the column slides (`walls.csv`) is compared with Janssen (1895), M_app = M_sat·(1 − exp(−M/M_sat)), \
              M_sat = ρ_b·π·D³/(16·μ_w·K), fitted with its one parameter M_sat to the seeds' mean of each tube. {}.",
             tubes.iter().map(|t| describe(t)).collect::<Vec<_>>().join("; ")
@@ -349,8 +357,25 @@ fn measure_tube(ctx: &mut Ctx, tube: &Tube, s: &mut Section) -> Result<TubeFit, 
         .tol("— (the protocol's reason)")
         .verdict(Verdict::Info),
     );
+    // Janssen's law holds the wall's friction fully mobilised: μ_w·σ_h on every bit of the wall.
+    let mobilised: Vec<f64> = columns.iter().map(|c| c.tube_friction).collect();
+    let least = mobilised.iter().copied().fold(f64::INFINITY, f64::min);
+    s.rows.push(
+        Row::new(
+            format!("{label}: friction mobilised on the tube while sliding, −F_y/ΣN, every fill"),
+            format!("μ_w = {WALL_FRICTION} (Janssen: the wall friction fully mobilised, upward)"),
+            "Janssen's assumption",
+        )
+        .ours(mobilised.iter().map(|m| format!("{m:.3}")).collect::<Vec<_>>().join(", "))
+        .diff(pct(least, WALL_FRICTION))
+        .tol("≥ 0.9 μ_w at every fill")
+        .verdict(Verdict::of(least >= 0.9 * WALL_FRICTION)),
+    );
     let rho_b = mean(&columns.iter().map(|c| c.bulk_density).collect::<Vec<_>>()).unwrap_or(f64::NAN);
     let k = rho_b * std::f64::consts::PI * diameter.powi(3) / (16.0 * WALL_FRICTION * saturation);
+    // The fit gives the product μ·K; at the friction actually mobilised, K is larger.
+    let mobilised_mean = mean(&mobilised).unwrap_or(f64::NAN);
+    let k_mobilised = k * WALL_FRICTION / mobilised_mean;
     let phi = PELLET_FRICTION.atan();
     let (rankine, jaky) = ((1.0 - phi.sin()) / (1.0 + phi.sin()), 1.0 - phi.sin());
     s.rows.push(
@@ -364,7 +389,8 @@ fn measure_tube(ctx: &mut Ctx, tube: &Tube, s: &mut Section) -> Result<TubeFit, 
             "Rankine 1857; Jaky 1944",
         )
         .ours(format!(
-            "K = {k:.2} (M_sat = {:.1} g = {:.0} pellets; ρ_b = {rho_b:.0} kg/m³ = {:.3} × 945)",
+            "K = {k:.2} at μ_w, {k_mobilised:.2} at the mobilised {mobilised_mean:.3} (M_sat = {:.1} g = {:.0} \
+             pellets; ρ_b = {rho_b:.0} kg/m³ = {:.3} × 945)",
             saturation * 1e3,
             saturation / pellet_mass(),
             rho_b / PELLET_DENSITY

@@ -365,7 +365,9 @@ fn report_regenerates_from_run_files() {
 /// weight: averaged over the last 0.25 s (the latching contacts keep the bed ringing by about
 /// 1 %), Σ F_y = −M·g to 0.5 % (static equilibrium: the pair forces cancel), with no net
 /// sideways force (≤ 1 % of M·g). The summary names the walls in the columns' order, with the
-/// last step's floor load within the ringing of the late mean.
+/// last step's floor load within the ringing of the late mean. Each wall's summed normal force:
+/// the flat floor's is its whole vertical load (to round-off), and the tube's friction stays
+/// within μ = 0.28 of the tube's.
 #[test]
 fn wall_loads_balance_the_weight_of_a_settled_column() {
     let dir = tempfile::tempdir().unwrap();
@@ -386,7 +388,7 @@ fn wall_loads_balance_the_weight_of_a_settled_column() {
     let weight = 300.0 * 945.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.0015f64.powi(3) * 9.81;
     let mut csv = csv::Reader::from_path(out.join("walls.csv")).unwrap();
     let header: Vec<String> = csv.headers().unwrap().iter().map(String::from).collect();
-    assert_eq!(header.len(), 1 + 6 * 2, "time and six columns for the tube and the floor");
+    assert_eq!(header.len(), 1 + 7 * 2, "time and seven columns for the tube and the floor");
     let rows: Vec<Vec<f64>> =
         csv.records().map(|r| r.unwrap().iter().map(|x| x.parse::<f64>().unwrap()).collect()).collect();
     let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] >= 1.35 - 1e-9).collect();
@@ -405,8 +407,31 @@ fn wall_loads_balance_the_weight_of_a_settled_column() {
     let names: Vec<&str> = summary["walls"].as_array().unwrap().iter().map(|w| w["name"].as_str().unwrap()).collect();
     assert_eq!(names, ["tube", "floor"]);
     for (k, name) in names.iter().enumerate() {
-        assert_eq!(header[1 + 6 * k], format!("{name}_fx_n"), "walls in scenario order");
+        assert_eq!(header[1 + 7 * k], format!("{name}_fx_n"), "walls in scenario order");
+        assert_eq!(header[7 + 7 * k], format!("{name}_normal_n"));
     }
+    // The floor is horizontal, so its contacts' normal forces make all of its vertical load;
+    // on the tube every contact's friction is capped by μ = 0.28 times its normal force.
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (floor_fy, floor_n) = (column("floor_fy_n"), column("floor_normal_n"));
+    let (tube_fy, tube_n) = (column("tube_fy_n"), column("tube_normal_n"));
+    for r in &late {
+        assert!(
+            (r[floor_fy] + r[floor_n]).abs() <= 1e-9 * r[floor_n],
+            "floor: F_y {} N, ΣN {} N",
+            r[floor_fy],
+            r[floor_n]
+        );
+        assert!(
+            r[tube_n] > 0.0 && r[tube_fy].abs() <= 0.28 * r[tube_n] * (1.0 + 1e-9),
+            "tube: F_y {}, ΣN {}",
+            r[tube_fy],
+            r[tube_n]
+        );
+    }
+    let (floor_load, floor_normal) =
+        (summary["walls"][1]["force_n"][1].as_f64().unwrap(), summary["walls"][1]["normal_n"].as_f64().unwrap());
+    assert!((floor_load + floor_normal).abs() <= 1e-9 * floor_normal, "summary: {floor_load} N, ΣN {floor_normal} N");
     let floor = summary["walls"][1]["force_n"][1].as_f64().unwrap();
     let column = header.iter().position(|h| h == "floor_fy_n").unwrap();
     let mean = late.iter().map(|r| r[column]).sum::<f64>() / late.len() as f64;
