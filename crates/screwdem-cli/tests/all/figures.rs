@@ -144,15 +144,19 @@ fn make_run(dir: &Path, rpm: f64) {
             vec![*x, 0.25 * lab, 0.05 * lab, 0.5 * lab, 0.1 * lab, 0.30, 0.05, down, 0.08, 500.0]
         }),
     );
+    // The main 6 mm face, then a compared 4 mm face reading twice as much (not drawn).
     csv(
         dir,
         "profiles/pressure.csv",
-        "plane_s_d,x_star,mean_kpa,std_kpa,samples",
-        [3.0, 4.0, 5.0].iter().flat_map(|s| {
+        "diameter_m,plane_s_d,x_star,mean_kpa,std_kpa,samples",
+        [(0.006, 1.0), (0.004, 2.0)].into_iter().flat_map(|(diameter, scale)| {
             let x10 = x10.clone();
-            x10.into_iter().map(move |x| {
-                let p = s * (PI * x).sin();
-                vec![*s, x, p, 0.1 * p, 50.0]
+            [3.0, 4.0, 5.0].into_iter().flat_map(move |s| {
+                let x10 = x10.clone();
+                x10.into_iter().map(move |x| {
+                    let p = scale * s * (PI * x).sin();
+                    vec![diameter, s, x, p, 0.1 * p, 50.0]
+                })
             })
         }),
     );
@@ -438,6 +442,8 @@ fn report_draws_every_figure_of_a_full_run() {
         "lab frame (barrel at rest): cross-channel V/V_b 0.250 on average",
         "cross-channel V/V_b ≈ 0.28, flat",
         "s = 4 D: peak 3.951 kPa at x* = 0.",
+        "0.469 / 0.469 kPa at the flights; s = 4 D",
+        "1500 samples in all.",
         "mean 3.90 pellet–pellet contacts (4.60 with walls)",
         "Data: profiles/coordination.csv. Monitored section s = 2–4 D.",
         "at s = 4 D: F(1) = 0.63 (feed-throat tracers), 0.50 (screw-channel tracers)",
@@ -454,6 +460,7 @@ fn report_draws_every_figure_of_a_full_run() {
         assert!(text.contains(expected), "report says {expected:?}");
     }
     // Rates are interval means: the 5 kg/h pulsing shows attenuated by sinc(π f Δt).
+    assert!(!text.contains("peak 7.902 kPa"), "the compared 4 mm face is not drawn as Fig. 5");
     let x = PI * FREQUENCY * 0.02;
     let amplitude = format!("amplitude {:.3} kg/h", 5.0 * x.sin() / x);
     assert!(text.contains(&amplitude), "report says {amplitude:?}");

@@ -7,11 +7,18 @@ use crate::chart::{BarChart, BarGroup, Curve, LinePlot, SeriesLabelPosition, Sty
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 
-/// Fig. 5 from `profiles/pressure.csv`: one curve per plane, error bars = std.
+/// Fig. 5 from `profiles/pressure.csv`: one curve per plane of the main transducer face, error
+/// bars = std. The file lists the main face first and then each compared face
+/// (`pressure.compare_diameters`), told apart by `diameter_m`; only the main face is drawn (a
+/// file without that column, from before the compared faces, holds one face).
 pub(crate) fn pressure(run: &Run, plots: &Path) -> Result<Drawn, Fail> {
     run.measured("pressure_kpa")?;
     let t = run.table("profiles/pressure.csv")?;
     let [plane, x, mean, std, samples] = t.columns(["plane_s_d", "x_star", "mean_kpa", "std_kpa", "samples"])?;
+    let main_face: Vec<bool> = match t.columns(["diameter_m"]) {
+        Ok([diameter]) => diameter.iter().map(|d| *d == diameter[0]).collect(),
+        Err(_) => vec![true; plane.len()],
+    };
     let mut plot = LinePlot::new(
         "Fig. 5: cross-channel pressure at the barrel",
         "x* (normalized cross-channel location)",
@@ -20,7 +27,8 @@ pub(crate) fn pressure(run: &Run, plots: &Path) -> Result<Drawn, Fail> {
     plot.x_range = Some(0.0..1.0);
     let mut statements = Vec::new();
     for (s, rows) in groups(&plane) {
-        let rows: Vec<usize> = rows.into_iter().filter(|&k| samples[k] > 0.0 && mean[k].is_finite()).collect();
+        let rows: Vec<usize> =
+            rows.into_iter().filter(|&k| main_face[k] && samples[k] > 0.0 && mean[k].is_finite()).collect();
         let (Some(first), Some(last)) = (rows.first(), rows.last()) else { continue };
         let peak = rows.iter().copied().max_by(|a, b| mean[*a].total_cmp(&mean[*b])).expect("non-empty");
         statements.push(format!(
@@ -40,7 +48,7 @@ pub(crate) fn pressure(run: &Run, plots: &Path) -> Result<Drawn, Fail> {
         return Err(Fail::Skip("profiles/pressure.csv has no bin with samples".into()));
     }
     save(&plot, plots, "fig05-pressure")?;
-    let total: f64 = samples.iter().filter(|v| v.is_finite()).sum();
+    let total: f64 = samples.iter().zip(&main_face).filter(|(v, main)| **main && v.is_finite()).map(|(v, _)| v).sum();
     Ok(Drawn::of(vec!["fig05-pressure".into()], format!("{total} samples in all."), statements.join("; ")))
 }
 
