@@ -807,7 +807,8 @@ pub(super) fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
         "sensitivity",
         "Parameters the paper leaves out",
         "Restricted 100 rpm with the torpedo gap at 3.5, 4.5 (default) and 5.5 mm and with the torpedo's cylinder \
-         2 D long instead of 0.5 D (the gap's length, at the default gap), and in the default run the transducer \
+         1 D long instead of 0.5 D (the gap's length, at the default gap; 2 D jammed in an 11 s run, docs/validation.md), \
+         and in the default run the transducer \
          face at 4 and 10 mm beside the default 6 mm (every run measures the compared faces at the same samples, \
          `probes.pressure.compare_diameters`); open 100 rpm with the hopper 0.25 D, 0.5 D (default) and 1 D tall. \
          Reported, not judged.",
@@ -819,7 +820,7 @@ pub(super) fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
         ("restricted", "", vec![]),
         ("restricted", "gap-3.5mm", vec!["operation.torpedo.gap=0.0035".into()]),
         ("restricted", "gap-5.5mm", vec!["operation.torpedo.gap=0.0055".into()]),
-        ("restricted", "torpedo-2D", vec!["operation.torpedo.length=0.1016".into()]),
+        ("restricted", "torpedo-1D", vec!["operation.torpedo.length=0.0508".into()]),
         ("open", "", vec![]),
         ("open", "hopper-0.25D", vec!["extruder.hopper_height=0.0127".into()]),
         ("open", "hopper-1D", vec!["extruder.hopper_height=0.0508".into()]),
