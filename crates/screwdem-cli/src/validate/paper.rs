@@ -807,9 +807,9 @@ pub(super) fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
         "sensitivity",
         "Parameters the paper leaves out",
         "Restricted 100 rpm with the torpedo gap at 3.5, 4.5 (default) and 5.5 mm and with the torpedo's cylinder \
-         1 D long instead of 0.5 D (the gap's length, at the default gap; 2 D jammed in an 11 s run, docs/validation.md), \
-         and in the default run the transducer \
-         face at 4 and 10 mm beside the default 6 mm (every run measures the compared faces at the same samples, \
+         1 D long instead of 0.5 D (the gap's length, at the default gap; 2 D jammed in an 11 s run, \
+         docs/validation.md), and in the default run the transducer face at 4 and 10 mm beside the default 6 mm \
+         (every run measures the compared faces at the same samples, \
          `probes.pressure.compare_diameters`); open 100 rpm with the hopper 0.25 D, 0.5 D (default) and 1 D tall. \
          Reported, not judged.",
     );
