@@ -1,12 +1,19 @@
 //! Checkpoints: the whole state of a run, written atomically with a checksum; the last two are
 //! kept, and a corrupt or truncated one falls back to the previous.
 //!
-//! File layout (little endian): the 12-byte magic `SCRWDEMCKPT` and the format number (10), the payload length (u64), the
-//! payload's CRC-32 (u32), then the payload: a [`Checkpoint`] in postcard encoding.
+//! File layout (little endian): the 12-byte magic (`SCRWDEMCKPT` and the format number, see
+//! [`MAGIC`]), the payload length (u64), the payload's CRC-32 (u32), then the payload: a
+//! [`Checkpoint`] in postcard encoding.
+//!
+//! The payload is serialised straight into the file from the running simulation's arrays
+//! (borrowed by [`Snapshot`]), so writing a checkpoint needs neither a copy of the state nor its
+//! encoded bytes in memory.
 
-use crate::output::{CsvTable, write_atomic};
+use crate::output::{CsvTable, write_atomic_with};
 use screwdem::simulation::Snapshot;
 use serde::{Deserialize, Serialize};
+use std::fs::File;
+use std::io::{self, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 /// Magic bytes; the last one is the format number, raised whenever the payload's layout changes
@@ -38,9 +45,10 @@ pub struct DriverState {
     pub probes: crate::probes::ProbeState,
 }
 
-/// Everything needed to continue a run exactly.
+/// Everything needed to continue a run exactly; the snapshot borrows the simulation's arrays
+/// when written and owns them when read.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Checkpoint {
+pub struct Checkpoint<'a> {
     /// Version of the program that wrote it; a checkpoint resumes only with the same version.
     pub version: String,
     /// Scenario name given by the user and the text as run (after overrides).
@@ -49,7 +57,7 @@ pub struct Checkpoint {
     /// Planned total simulated time (s).
     pub duration: f64,
     pub threads: usize,
-    pub snapshot: Snapshot,
+    pub snapshot: Snapshot<'a>,
     pub driver: DriverState,
 }
 
@@ -68,18 +76,53 @@ pub enum CheckpointError {
     Write { path: PathBuf, source: std::io::Error },
 }
 
-/// The file's bytes: the header, then the payload serialised straight after it (one buffer, so
-/// the largest checkpoint costs its size once in memory, not twice).
-fn encode(c: &Checkpoint) -> Vec<u8> {
-    let mut header = Vec::with_capacity(24);
-    header.extend_from_slice(MAGIC);
-    header.resize(24, 0);
-    let mut out = postcard::to_extend(c, header).expect("checkpoint state serialises");
-    let payload_len = (out.len() - 24) as u64;
-    let crc = crc32fast::hash(&out[24..]);
-    out[12..20].copy_from_slice(&payload_len.to_le_bytes());
-    out[20..24].copy_from_slice(&crc.to_le_bytes());
-    out
+/// Passes bytes on to `inner`, counting them and updating their CRC-32 on the way. Keeps the
+/// first write error, which postcard reports only as a full buffer.
+struct Checksummed<W> {
+    inner: W,
+    crc: crc32fast::Hasher,
+    len: u64,
+    error: Option<io::Error>,
+}
+
+impl<W: Write> Write for Checksummed<W> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.inner.write(buf).inspect_err(|e| self.keep(e))?;
+        self.crc.update(&buf[..n]);
+        self.len += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.inner.flush().inspect_err(|e| self.keep(e))
+    }
+}
+
+impl<W> Checksummed<W> {
+    fn keep(&mut self, e: &io::Error) {
+        self.error.get_or_insert_with(|| io::Error::new(e.kind(), e.to_string()));
+    }
+}
+
+/// Writes the file: the header with room for the payload's length and CRC, the payload streamed
+/// behind it (buffered, so the CRC runs over whole buffers), then the length and CRC filled in.
+fn encode_into(file: &mut File, c: &Checkpoint) -> io::Result<()> {
+    let mut header = [0u8; 24];
+    header[..12].copy_from_slice(MAGIC);
+    file.write_all(&header)?;
+    let (len, crc) = {
+        let payload = Checksummed { inner: &mut *file, crc: crc32fast::Hasher::new(), len: 0, error: None };
+        let mut out = BufWriter::with_capacity(1 << 20, payload);
+        if let Err(e) = postcard::to_io(c, &mut out) {
+            let kept = out.get_mut().error.take();
+            return Err(kept.unwrap_or_else(|| io::Error::other(format!("checkpoint state does not serialise: {e}"))));
+        }
+        let payload = out.into_inner().map_err(|e| e.into_error())?;
+        (payload.len, payload.crc.finalize())
+    };
+    file.seek(SeekFrom::Start(12))?;
+    file.write_all(&len.to_le_bytes())?;
+    file.write_all(&crc.to_le_bytes())
 }
 
 /// The format number of a header's last magic byte.
@@ -89,7 +132,7 @@ fn format_number(byte: u8) -> u32 {
 
 /// Reads a checkpoint file's payload. A payload from another program version may not decode:
 /// that is reported as unusable.
-fn decode(bytes: &[u8]) -> Result<Checkpoint, String> {
+fn decode(bytes: &[u8]) -> Result<Checkpoint<'static>, String> {
     if bytes.len() < 24 || bytes[..11] != MAGIC[..11] {
         return Err("not a screwdem checkpoint (bad header)".into());
     }
@@ -131,7 +174,8 @@ pub fn write(run_dir: &Path, c: &Checkpoint) -> Result<PathBuf, CheckpointError>
     let dir = run_dir.join(FOLDER);
     let path = dir.join(format!("step-{:012}.ckpt", c.snapshot.steps));
     std::fs::create_dir_all(&dir).map_err(|source| CheckpointError::Write { path: path.clone(), source })?;
-    write_atomic(&path, &encode(c)).map_err(|source| CheckpointError::Write { path: path.clone(), source })?;
+    write_atomic_with(&path, |f| encode_into(f, c))
+        .map_err(|source| CheckpointError::Write { path: path.clone(), source })?;
     for old in list(run_dir).into_iter().skip(KEEP) {
         let _ = std::fs::remove_file(old);
     }
@@ -139,7 +183,7 @@ pub fn write(run_dir: &Path, c: &Checkpoint) -> Result<PathBuf, CheckpointError>
 }
 
 /// The newest readable checkpoint, with a note for each newer one that had to be skipped.
-pub fn load_latest(run_dir: &Path) -> Result<(Checkpoint, PathBuf, Vec<String>), CheckpointError> {
+pub fn load_latest(run_dir: &Path) -> Result<(Checkpoint<'static>, PathBuf, Vec<String>), CheckpointError> {
     let files = list(run_dir);
     if files.is_empty() {
         return Err(CheckpointError::None(run_dir.to_path_buf()));
@@ -159,4 +203,94 @@ pub fn load_latest(run_dir: &Path) -> Result<(Checkpoint, PathBuf, Vec<String>),
         }
     }
     Err(CheckpointError::AllCorrupt { dir: run_dir.join(FOLDER), reasons: notes.join("; ") })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+    use screwdem::contact::{ContactLaw, LawTable, NormalModel, TangentialModel, Unloading};
+    use screwdem::domain::Domain;
+    use screwdem::particles::{NewParticle, Particles};
+    use screwdem::simulation::{Settings, Simulation};
+
+    /// Two pellets pressed together and sliding, so the snapshot holds a contact history.
+    fn sliding_pair() -> Simulation {
+        let mut laws = LawTable::new(1);
+        laws.set(
+            0,
+            0,
+            ContactLaw {
+                normal: NormalModel::WaltonBraun { k1: 375.0, unloading: Unloading::Constant { k2: 1500.0 } },
+                tangential: TangentialModel::Walton { kt0: 250.0, friction: 0.3 },
+            },
+        );
+        let mut particles = Particles::default();
+        for (x, vy) in [(0.0, 0.01), (2.9e-3, -0.01)] {
+            particles.push(NewParticle {
+                position: DVec3::new(x, 0.0, 0.0),
+                velocity: DVec3::new(0.0, vy, 0.0),
+                angular_velocity: DVec3::ZERO,
+                radius: 1.5e-3,
+                density: 945.0,
+                material: 0,
+                temperature: 300.0,
+                tracer: 0,
+                frozen: false,
+            });
+        }
+        let settings =
+            Settings { dt: 1e-5, gravity: DVec3::ZERO, skin: 1e-3, domain: Domain::default(), resort_every: 0 };
+        let mut sim = Simulation::new(settings, laws, Vec::new(), Vec::new(), particles, 1).unwrap();
+        for _ in 0..20 {
+            sim.step().unwrap();
+        }
+        assert!(!sim.saved_pairs().is_empty(), "the pellets touch");
+        sim
+    }
+
+    fn checkpoint_of(sim: &Simulation) -> Checkpoint<'_> {
+        Checkpoint {
+            version: env!("CARGO_PKG_VERSION").into(),
+            scenario_file: "pair.toml".into(),
+            scenario_text: "version = 1".into(),
+            duration: 1.0,
+            threads: 1,
+            snapshot: sim.snapshot(),
+            driver: DriverState::default(),
+        }
+    }
+
+    /// The streamed file is the header (magic, payload length, CRC-32) and the payload in
+    /// postcard encoding, byte for byte; it reads back equal, and the read-back (owned)
+    /// checkpoint encodes to the same bytes as the borrowed one.
+    #[test]
+    fn streamed_checkpoint_is_the_header_and_the_encoded_state() {
+        let dir = std::env::temp_dir().join(format!("screwdem-ckpt-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let sim = sliding_pair();
+        let written = checkpoint_of(&sim);
+        let path = write(&dir, &written).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let payload = postcard::to_allocvec(&written).unwrap();
+        assert_eq!(&bytes[..12], MAGIC);
+        assert_eq!(bytes[12..20], (payload.len() as u64).to_le_bytes());
+        assert_eq!(bytes[20..24], crc32fast::hash(&payload).to_le_bytes());
+        assert!(bytes[24..] == payload[..], "payload differs from postcard's encoding");
+
+        let (read, read_path, notes) = load_latest(&dir).unwrap();
+        assert_eq!((read_path, notes.len()), (path, 0));
+        assert_eq!(read, written);
+        assert!(postcard::to_allocvec(&read).unwrap() == payload, "owned and borrowed encodings differ");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A device that refuses the bytes gives its own error, not a generic serialisation one.
+    #[test]
+    fn a_full_disk_reports_itself() {
+        let Ok(mut full) = File::options().write(true).open("/dev/full") else { return };
+        let sim = sliding_pair();
+        let err = encode_into(&mut full, &checkpoint_of(&sim)).unwrap_err();
+        assert_eq!(err.kind(), io::ErrorKind::StorageFull, "{err}");
+    }
 }

@@ -31,6 +31,7 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// Global numerical settings.
@@ -171,26 +172,30 @@ struct Workspace {
 /// run bit for bit: besides the physical state it holds the neighbour list's reference positions
 /// and rebuild bookkeeping, so the restored run rebuilds its lists at the same steps and sums
 /// forces in the same order as the uninterrupted one.
+///
+/// [`Simulation::snapshot`] borrows the simulation's arrays instead of copying them (a
+/// checkpoint is serialised straight from the running state, so writing one costs no second
+/// copy of the state in memory); a deserialised snapshot owns its data. Both encode the same.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Snapshot {
-    pub particles: Particles,
-    pub pairs: Vec<SavedPair>,
-    pub wall_contacts: Vec<SavedWallContact>,
+pub struct Snapshot<'a> {
+    pub particles: Cow<'a, Particles>,
+    pub pairs: Cow<'a, [SavedPair]>,
+    pub wall_contacts: Cow<'a, [SavedWallContact]>,
     pub time: f64,
     pub steps: u64,
-    pub counts: Counts,
+    pub counts: Cow<'a, Counts>,
     pub rng: Pcg64,
     /// Wall time per stage and neighbour rebuilds so far (run accounting, not physics: a resumed
     /// run's timers go on from these).
     pub timers: StageTimers,
     /// Positions at the last neighbour-list build (the list is rebuilt from them on restore).
-    pub reference: Vec<DVec3>,
+    pub reference: Cow<'a, [DVec3]>,
     pub built_at: f64,
     pub needs_rebuild: bool,
     pub rebuilds_since_sort: u32,
-    pub pending_removal: Vec<(usize, Removal)>,
+    pub pending_removal: Cow<'a, [(usize, Removal)]>,
     /// Which slots had the fast skin at the last build (empty: none).
-    pub fast_at_build: Vec<bool>,
+    pub fast_at_build: Cow<'a, [bool]>,
 }
 
 /// A running DEM simulation.
@@ -693,48 +698,49 @@ impl Simulation {
         self.wall_contacts.rebuild(&entries, &p.id, &order, saved_walls);
     }
 
-    /// The state that determines the rest of the run (see [`Snapshot`]).
-    pub fn snapshot(&self) -> Snapshot {
+    /// The state that determines the rest of the run (see [`Snapshot`]), borrowed from the
+    /// simulation; only the contact histories are gathered into new lists (keyed by ids).
+    pub fn snapshot(&self) -> Snapshot<'_> {
         let (pairs, wall_contacts) = match &self.ws.carried {
-            Some((p, w)) => (p.clone(), w.clone()),
-            None => (self.saved_pairs(), self.saved_wall_contacts()),
+            Some((p, w)) => (Cow::Borrowed(&p[..]), Cow::Borrowed(&w[..])),
+            None => (Cow::Owned(self.saved_pairs()), Cow::Owned(self.saved_wall_contacts())),
         };
         Snapshot {
-            particles: self.particles.clone(),
+            particles: Cow::Borrowed(&self.particles),
             pairs,
             wall_contacts,
             time: self.time,
             steps: self.steps,
-            counts: self.counts.clone(),
+            counts: Cow::Borrowed(&self.counts),
             rng: self.rng.clone(),
             timers: self.timers,
-            reference: self.ws.reference.clone(),
+            reference: Cow::Borrowed(&self.ws.reference),
             built_at: self.ws.built_at,
             needs_rebuild: self.ws.needs_rebuild,
             rebuilds_since_sort: self.ws.rebuilds_since_sort,
-            pending_removal: self.ws.pending_removal.clone(),
-            fast_at_build: self.ws.fast.clone(),
+            pending_removal: Cow::Borrowed(&self.ws.pending_removal),
+            fast_at_build: Cow::Borrowed(&self.ws.fast),
         }
     }
 
     /// Continues from a snapshot of a simulation set up the same way (same scenario).
-    pub fn restore(&mut self, s: Snapshot) {
-        self.particles = s.particles;
+    pub fn restore(&mut self, s: Snapshot<'_>) {
+        self.particles = s.particles.into_owned();
         self.time = s.time;
         self.steps = s.steps;
-        self.counts = s.counts;
+        self.counts = s.counts.into_owned();
         self.rng = s.rng;
         self.timers = s.timers;
-        self.ws.reference = s.reference;
+        self.ws.reference = s.reference.into_owned();
         self.ws.built_at = s.built_at;
         self.ws.needs_rebuild = s.needs_rebuild;
         self.ws.rebuilds_since_sort = s.rebuilds_since_sort;
-        self.ws.pending_removal = s.pending_removal;
-        self.ws.fast = s.fast_at_build;
+        self.ws.pending_removal = s.pending_removal.into_owned();
+        self.ws.fast = s.fast_at_build.into_owned();
         self.ws.carried = None;
         if s.needs_rebuild || self.ws.reference.len() != self.particles.len() {
             self.ws.needs_rebuild = true;
-            self.ws.carried = Some((s.pairs, s.wall_contacts));
+            self.ws.carried = Some((s.pairs.into_owned(), s.wall_contacts.into_owned()));
             return;
         }
         // Rebuild the lists exactly as they were built at `built_at`.

@@ -9,12 +9,23 @@ use std::path::Path;
 
 /// Writes `bytes` to `path` atomically (temporary file, fsync, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// Writes `path` atomically with `fill`, which writes the contents into the (empty) temporary
+/// file; the file is synced and renamed over `path` only when `fill` succeeds, so `path` holds
+/// either its old contents or all of the new ones.
+pub fn write_atomic_with(path: &Path, fill: impl FnOnce(&mut fs::File) -> io::Result<()>) -> io::Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))?;
     let tmp = dir.join(format!(".{}.tmp", name.to_string_lossy()));
     {
         let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        if let Err(e) = fill(&mut f) {
+            drop(f);
+            let _ = fs::remove_file(&tmp);
+            return Err(e);
+        }
         f.sync_all()?;
     }
     fs::rename(&tmp, path)?;
