@@ -208,40 +208,15 @@ pub fn load_latest(run_dir: &Path) -> Result<(Checkpoint<'static>, PathBuf, Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::{pellet, simulation, walton_laws};
     use glam::DVec3;
-    use screwdem::contact::{ContactLaw, LawTable, NormalModel, TangentialModel, Unloading};
-    use screwdem::domain::Domain;
-    use screwdem::particles::{NewParticle, Particles};
-    use screwdem::simulation::{Settings, Simulation};
+    use screwdem::simulation::Simulation;
 
     /// Two pellets pressed together and sliding, so the snapshot holds a contact history.
     fn sliding_pair() -> Simulation {
-        let mut laws = LawTable::new(1);
-        laws.set(
-            0,
-            0,
-            ContactLaw {
-                normal: NormalModel::WaltonBraun { k1: 375.0, unloading: Unloading::Constant { k2: 1500.0 } },
-                tangential: TangentialModel::Walton { kt0: 250.0, friction: 0.3 },
-            },
-        );
-        let mut particles = Particles::default();
-        for (x, vy) in [(0.0, 0.01), (2.9e-3, -0.01)] {
-            particles.push(NewParticle {
-                position: DVec3::new(x, 0.0, 0.0),
-                velocity: DVec3::new(0.0, vy, 0.0),
-                angular_velocity: DVec3::ZERO,
-                radius: 1.5e-3,
-                density: 945.0,
-                material: 0,
-                temperature: 300.0,
-                tracer: 0,
-                frozen: false,
-            });
-        }
-        let settings =
-            Settings { dt: 1e-5, gravity: DVec3::ZERO, skin: 1e-3, domain: Domain::default(), resort_every: 0 };
-        let mut sim = Simulation::new(settings, laws, Vec::new(), Vec::new(), particles, 1).unwrap();
+        let pellets = [(0.0, 0.01), (2.9e-3, -0.01)]
+            .map(|(x, vy)| pellet(DVec3::new(x, 0.0, 0.0), DVec3::new(0.0, vy, 0.0), 1.5e-3, false));
+        let mut sim = simulation(walton_laws(375.0, 0.3), Vec::new(), pellets);
         for _ in 0..20 {
             sim.step().unwrap();
         }

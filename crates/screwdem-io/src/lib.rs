@@ -17,3 +17,5 @@ pub mod render;
 pub mod report;
 pub mod run;
 pub mod scenario;
+#[cfg(test)]
+mod test_support;

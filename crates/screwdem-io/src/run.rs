@@ -895,11 +895,8 @@ fn drive(
 #[cfg(test)]
 mod tests {
     use super::drive_torque;
+    use crate::test_support::{pellet, simulation, walton_laws};
     use screwdem::DVec3;
-    use screwdem::contact::{ContactLaw, LawTable, NormalModel, TangentialModel, Unloading};
-    use screwdem::domain::Domain;
-    use screwdem::particles::{NewParticle, Particles};
-    use screwdem::simulation::{Settings, Simulation};
     use screwdem::walls::{Revolution, Rotation, Side, Wall};
 
     /// A frozen pellet pressed into a drum that turns at Ω: once sliding, the drum drags it
@@ -909,34 +906,13 @@ mod tests {
     #[test]
     fn drive_torque_is_friction_times_lever() {
         for rate in [3.0, -3.0] {
-            let (radius, pellet, overlap, k1, mu) = (0.05, 1.5e-3, 1e-4, 375.0, 0.3);
+            let (radius, pellet_radius, overlap, k1, mu) = (0.05, 1.5e-3, 1e-4, 375.0, 0.3);
             let drum = Revolution::cylinder(DVec3::ZERO, DVec3::Z, radius, -0.01, 0.01, Side::Inside).unwrap();
             let mut wall = Wall::fixed("drum", Box::new(drum), 0);
             wall.rotation = Some(Rotation { origin: DVec3::ZERO, axis: DVec3::Z, rate });
-            let mut laws = LawTable::new(1);
-            laws.set(
-                0,
-                0,
-                ContactLaw {
-                    normal: NormalModel::WaltonBraun { k1, unloading: Unloading::Constant { k2: 4.0 * k1 } },
-                    tangential: TangentialModel::Walton { kt0: 250.0, friction: mu },
-                },
-            );
-            let mut particles = Particles::default();
-            particles.push(NewParticle {
-                position: DVec3::new(radius - pellet + overlap, 0.0, 0.0),
-                velocity: DVec3::ZERO,
-                angular_velocity: DVec3::ZERO,
-                radius: pellet,
-                density: 945.0,
-                material: 0,
-                temperature: 300.0,
-                tracer: 0,
-                frozen: true,
-            });
-            let settings =
-                Settings { dt: 1e-5, gravity: DVec3::ZERO, skin: 1e-3, domain: Domain::default(), resort_every: 0 };
-            let mut sim = Simulation::new(settings, laws, vec![wall], Vec::new(), particles, 1).unwrap();
+            let frozen =
+                pellet(DVec3::new(radius - pellet_radius + overlap, 0.0, 0.0), DVec3::ZERO, pellet_radius, true);
+            let mut sim = simulation(walton_laws(k1, mu), vec![wall], [frozen]);
             for _ in 0..200 {
                 sim.step().unwrap();
             }
