@@ -1,11 +1,14 @@
-//! Force kernels: every pair and every particle–wall entry is evaluated independently (in
-//! parallel) into its own output slot; particles then gather their slots in a fixed order, so
-//! results are bit-identical whatever the thread count.
+//! Force kernels: the pairs, in fixed blocks of body i, and every particle–wall entry are
+//! evaluated in parallel, each into its own output slot; particles then gather their slots in a
+//! fixed order, so results are bit-identical whatever the thread count.
 
 use crate::contact::heat::HeatModel;
-use crate::contact::{ContactHistory, ContactPoint, LawTable};
+use crate::contact::{ContactPoint, LawTable};
 use crate::domain::Domain;
-use crate::interactions::{FeatureSlot, NO_FEATURE, PairContacts, PairOutput, PairSum, WallContacts, WallOutput};
+use crate::interactions::{
+    ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PAIR_BLOCK, PairContacts, PairOutput, PairSum, WallContacts,
+    WallOutput,
+};
 use crate::particles::Particles;
 use crate::walls::{Wall, WallPose};
 use glam::DVec3;
@@ -52,13 +55,11 @@ fn reduced_mass(i: &Body, j: &Body) -> f64 {
     }
 }
 
-/// Particles per block of the pair evaluation: a fixed size, so the blocks (and with them every
-/// sum) are the same whatever the thread count.
-const PAIR_BLOCK: usize = 256;
-
-/// Evaluates all candidate pairs, updating histories: body i's share is summed per particle
-/// in pair order into `pairs.i_sums`, body j's share goes to `pairs.output` for its gather.
-/// Only the output slots of touching pairs (`pairs.touching`) are written.
+/// Evaluates all candidate pairs, updating their histories: body i's share is summed per
+/// particle in pair order into `pairs.i_sums`, body j's share goes to `pairs.output` for its
+/// gather (written for touching pairs only). A pair that starts to touch opens a history in its
+/// block's [`ContactPool`], empty; one that stops closes it. The blocks of [`PAIR_BLOCK`]
+/// particles are evaluated in parallel, each in pair order.
 ///
 /// Overlap α = R_i + R_j − |d|, normal n = d/|d| with d the minimum-image x_i − x_j. The contact
 /// point lies at mid-overlap, at lever arms l_i = R_i − α/2 and l_j = R_j − α/2 (l_i + l_j = |d|,
@@ -74,33 +75,30 @@ pub fn pair_forces(
     dt: f64,
     heat: Option<&HeatModel>,
 ) {
-    let PairContacts { j, first, history, touching, output, i_sums, .. } = pairs;
+    let PairContacts { j, first, contact, pools, output, i_sums, .. } = pairs;
     let n = i_sums.len();
     // Blocks of particles with the contiguous ranges of their pairs.
-    let mut blocks = Vec::with_capacity(n.div_ceil(PAIR_BLOCK));
-    let (mut hist, mut touch, mut out, mut sums) =
-        (&mut history[..], &mut touching[..], &mut output[..], &mut i_sums[..]);
-    for start in (0..n).step_by(PAIR_BLOCK) {
+    let mut blocks = Vec::with_capacity(pools.len());
+    let (mut contacts, mut out, mut sums) = (&mut contact[..], &mut output[..], &mut i_sums[..]);
+    for (pool, start) in pools.iter_mut().zip((0..n).step_by(PAIR_BLOCK)) {
         let end = (start + PAIR_BLOCK).min(n);
         let len = (first[end] - first[start]) as usize;
-        let (h, h_rest) = std::mem::take(&mut hist).split_at_mut(len);
-        let (t, t_rest) = std::mem::take(&mut touch).split_at_mut(len);
+        let (c, c_rest) = std::mem::take(&mut contacts).split_at_mut(len);
         let (o, o_rest) = std::mem::take(&mut out).split_at_mut(len);
         let (s, s_rest) = std::mem::take(&mut sums).split_at_mut(end - start);
-        (hist, touch, out, sums) = (h_rest, t_rest, o_rest, s_rest);
-        blocks.push((start, h, t, o, s));
+        (contacts, out, sums) = (c_rest, o_rest, s_rest);
+        blocks.push((start, pool, c, o, s));
     }
     let (j, first) = (&j[..], &first[..]);
-    blocks.into_par_iter().for_each(|(start, hist, touch, out, sums)| {
+    blocks.into_par_iter().for_each(|(start, pool, contacts, out, sums)| {
         let k0 = first[start] as usize;
         for (a, sum) in (start..).zip(sums.iter_mut()) {
             let body_i = Body::of(p, a);
             let mut own = PairSum::default();
             let pairs = first[a] as usize..first[a + 1] as usize;
             for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
-                let b = b as usize;
                 if let Some((o, torque_i)) =
-                    evaluate_pair(&body_i, p, b, laws, domain, dt, heat, &mut hist[local], &mut touch[local])
+                    evaluate_pair(&body_i, p, b as usize, laws, domain, dt, heat, pool, &mut contacts[local])
                 {
                     own.force += o.force;
                     own.torque += torque_i;
@@ -113,8 +111,9 @@ pub fn pair_forces(
     });
 }
 
-/// One candidate pair (body i, and slot `b` = j): `None` when it does not touch (its history is
-/// then cleared), else body j's output and the torque on i.
+/// One candidate pair (body i, and slot `b` = j) whose history in `pool` is `contact`
+/// ([`NOT_TOUCHING`] if none): `None` when it does not touch (its history is then closed), else
+/// body j's output and the torque on i.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_pair(
@@ -125,20 +124,22 @@ fn evaluate_pair(
     domain: &Domain,
     dt: f64,
     heat: Option<&HeatModel>,
-    hist: &mut ContactHistory,
-    touch: &mut bool,
+    pool: &mut ContactPool,
+    contact: &mut u32,
 ) -> Option<(PairOutput, DVec3)> {
     let d = domain.minimum_image(i.position - p.position[b]);
     let radius_sum = i.radius + p.radius[b];
     let dist_sq = d.length_squared();
     if dist_sq >= radius_sum * radius_sum {
-        if *touch {
-            *hist = ContactHistory::default();
-            *touch = false;
+        if *contact != NOT_TOUCHING {
+            pool.close(*contact);
+            *contact = NOT_TOUCHING;
         }
         return None;
     }
-    *touch = true;
+    if *contact == NOT_TOUCHING {
+        *contact = pool.open();
+    }
     let j = Body::of(p, b);
     let dist = dist_sq.sqrt();
     let n = d * (1.0 / dist);
@@ -147,7 +148,7 @@ fn evaluate_pair(
     let lever_j = j.radius - 0.5 * overlap;
     let relative_velocity =
         i.velocity - j.velocity - (lever_i * i.angular_velocity + lever_j * j.angular_velocity).cross(n);
-    let contact = ContactPoint {
+    let point = ContactPoint {
         normal: n,
         overlap,
         relative_velocity,
@@ -155,7 +156,7 @@ fn evaluate_pair(
         r_eff: i.radius * j.radius / radius_sum,
     };
     let law = laws.law(i.material, j.material);
-    let f = law.evaluate(&contact, hist, dt);
+    let f = law.evaluate(&point, pool.get_mut(*contact), dt);
     let n_cross_ft = n.cross(f.tangential);
     let heat = heat.map_or(0.0, |h| {
         let radius = h.pair_radius(i.radius, j.radius, dist);

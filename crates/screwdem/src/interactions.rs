@@ -53,16 +53,94 @@ pub struct PairSum {
     pub heat: f64,
 }
 
-/// Candidate pairs of the neighbour list with their histories, sorted by body i (a half
-/// list: i < j by slot), so the pairs of slot s as body i are the contiguous range
-/// `first[s]..first[s + 1]`.
+/// Particles per block of the pair evaluation (as body i): a fixed size, so the blocks, their
+/// contact pools and every sum are the same whatever the thread count.
+pub const PAIR_BLOCK: usize = 256;
+
+/// Marks a candidate pair that does not touch (it has no history in its block's pool).
+pub const NOT_TOUCHING: u32 = u32::MAX;
+
+/// The histories of the touching pairs of one block of [`PAIR_BLOCK`] particles (as body i).
+/// A contact that ends frees its entry, and the next contact to start in the block takes it,
+/// so the pool holds about as many histories as the block has touching pairs (48 bytes each),
+/// not one per candidate. Only the block's own sequential evaluation opens and closes entries,
+/// so the layout is the same whatever the thread count.
+#[derive(Clone, Debug, Default)]
+pub struct ContactPool {
+    histories: Vec<ContactHistory>,
+    free: Vec<u32>,
+}
+
+impl ContactPool {
+    /// Opens a contact with an empty history and returns its index.
+    #[inline]
+    pub fn open(&mut self) -> u32 {
+        match self.free.pop() {
+            Some(k) => {
+                self.histories[k as usize] = ContactHistory::default();
+                k
+            }
+            None => {
+                self.histories.push(ContactHistory::default());
+                (self.histories.len() - 1) as u32
+            }
+        }
+    }
+
+    /// Frees the entry of a contact that ended.
+    #[inline]
+    pub fn close(&mut self, k: u32) {
+        self.free.push(k);
+    }
+
+    /// The history of contact `k` (an index returned by [`Self::open`] and not closed since).
+    #[inline]
+    pub fn get(&self, k: u32) -> &ContactHistory {
+        &self.histories[k as usize]
+    }
+
+    #[inline]
+    pub fn get_mut(&mut self, k: u32) -> &mut ContactHistory {
+        &mut self.histories[k as usize]
+    }
+
+    /// Number of open contacts.
+    pub fn live(&self) -> usize {
+        self.histories.len() - self.free.len()
+    }
+
+    /// Empties the pool for a new list and opens, in pair order, a contact for each pair whose
+    /// history was carried over (`carried`, one item per pair of the block), writing its index
+    /// into `contact` (left [`NOT_TOUCHING`] for the others). Keeps an eighth more room, so
+    /// that contacts starting before the next rebuild rarely grow the buffer.
+    fn refill(&mut self, contact: &mut [u32], carried: impl Iterator<Item = Option<ContactHistory>>) {
+        self.histories.clear();
+        self.free.clear();
+        for (c, history) in contact.iter_mut().zip(carried) {
+            if let Some(history) = history {
+                *c = self.histories.len() as u32;
+                self.histories.push(history);
+            }
+        }
+        release_spare(&mut self.histories);
+        release_spare(&mut self.free);
+        self.histories.reserve_exact(self.histories.len() / 8);
+    }
+}
+
+/// Candidate pairs of the neighbour list with their contacts, sorted by body i (a half list:
+/// i < j by slot), so the pairs of slot s as body i are the contiguous range
+/// `first[s]..first[s + 1]`. Per candidate the list keeps 68 bytes (`j`, `contact`, `output`,
+/// `j_refs`); histories are kept only for touching pairs, in per-block [`ContactPool`]s.
 #[derive(Clone, Debug, Default)]
 pub struct PairContacts {
     pub j: Vec<u32>,
     pub first: Vec<u32>,
-    pub history: Vec<ContactHistory>,
-    /// Whether the pair touched at the last evaluation (its history is live).
-    pub touching: Vec<bool>,
+    /// Per pair, the index of its history in the pool of its block (block = slot i /
+    /// [`PAIR_BLOCK`]), or [`NOT_TOUCHING`].
+    pub contact: Vec<u32>,
+    /// Per block of [`PAIR_BLOCK`] particles (as body i), the histories of its touching pairs.
+    pub pools: Vec<ContactPool>,
     /// Per pair, body j's share of the last evaluation (slots of pairs that do not touch hold
     /// stale values and are never read).
     pub output: Vec<PairOutput>,
@@ -83,14 +161,33 @@ impl PairContacts {
             .flat_map(move |(i, w)| (w[0] as usize..w[1] as usize).map(move |k| (k, i, self.j[k] as usize)))
     }
 
+    /// Whether pair `k` touched at the last evaluation.
+    #[inline]
+    pub fn touching(&self, k: usize) -> bool {
+        self.contact[k] != NOT_TOUCHING
+    }
+
+    /// The history of pair `k`, whose body i is slot `i`, if it touched at the last evaluation.
+    #[inline]
+    fn history_with_i(&self, k: usize, i: usize) -> Option<&ContactHistory> {
+        let c = self.contact[k];
+        (c != NOT_TOUCHING).then(|| self.pools[i / PAIR_BLOCK].get(c))
+    }
+
+    /// The history of pair `k`, if it touched at the last evaluation.
+    pub fn history_of(&self, k: usize) -> Option<&ContactHistory> {
+        let i = self.first.partition_point(|&f| f as usize <= k) - 1;
+        self.history_with_i(k, i)
+    }
+
     /// Histories of the touching pairs, keyed by ids and sorted by key.
     pub fn saved(&self, ids: &[ParticleId]) -> Vec<SavedPair> {
         let mut saved: Vec<SavedPair> = self
             .ends()
-            .filter(|&(k, _, _)| self.touching[k])
-            .map(|(k, i, j)| {
+            .filter_map(|(k, i, j)| {
+                let history = *self.history_with_i(k, i)?;
                 let (x, y) = (ids[i], ids[j]);
-                SavedPair { a: x.min(y), b: x.max(y), history: self.history[k] }
+                Some(SavedPair { a: x.min(y), b: x.max(y), history })
             })
             .collect();
         // Keys are unique, so the parallel sort gives the one order whatever the thread count.
@@ -104,7 +201,8 @@ impl PairContacts {
     /// Each candidate finds its history among the saved entries of its lower id: the slots in id
     /// order (`order`, [`IdOrder::of`]`(ids)`) are walked alongside `saved`, giving each slot the range of entries
     /// whose lower id is its own (a few entries, scanned for the other id), instead of a binary
-    /// search over all entries per candidate. Buffers are reused from the previous list.
+    /// search over all entries per candidate. The found histories fill the blocks' pools in
+    /// pair order. Buffers are reused from the previous list.
     pub fn rebuild(&mut self, pairs: &[(u32, u32)], ids: &[ParticleId], order: &IdOrder, saved: &[SavedPair]) {
         if !pairs.is_sorted_by_key(|p| p.0) {
             let mut sorted = pairs.to_vec();
@@ -116,21 +214,27 @@ impl PairContacts {
         self.j.clear();
         self.j.extend(pairs.iter().map(|p| p.1));
         counting_offsets(&mut self.first, n, pairs.iter().map(|p| p.0));
-        // Each candidate looks up its history independently; collecting in pair order keeps the
-        // result the same for any thread count.
-        pairs
-            .par_iter()
-            .with_min_len(1024)
-            .map(|&(i, j)| {
-                let (x, y) = (ids[i as usize], ids[j as usize]);
-                let (low, high) = if x < y { (i, y) } else { (j, x) };
-                let (start, end) = ranges[low as usize];
-                match saved[start as usize..end as usize].iter().find(|s| s.b == high) {
-                    Some(s) => (s.history, true),
-                    None => (ContactHistory::default(), false),
-                }
-            })
-            .unzip_into_vecs(&mut self.history, &mut self.touching);
+        let history_of = |&(i, j): &(u32, u32)| {
+            let (x, y) = (ids[i as usize], ids[j as usize]);
+            let (low, high) = if x < y { (i, y) } else { (j, x) };
+            let (start, end) = ranges[low as usize];
+            saved[start as usize..end as usize].iter().find(|s| s.b == high).map(|s| s.history)
+        };
+        // Each block looks up the histories of its own pairs; the pools are filled in pair
+        // order, so the result is the same for any thread count.
+        self.pools.resize_with(n.div_ceil(PAIR_BLOCK), ContactPool::default);
+        self.contact.clear();
+        self.contact.resize(pairs.len(), NOT_TOUCHING);
+        let first = &self.first;
+        let mut rest = &mut self.contact[..];
+        let mut blocks = Vec::with_capacity(self.pools.len());
+        for (b, pool) in self.pools.iter_mut().enumerate() {
+            let range = first[b * PAIR_BLOCK] as usize..first[((b + 1) * PAIR_BLOCK).min(n)] as usize;
+            let (contact, tail) = std::mem::take(&mut rest).split_at_mut(range.len());
+            rest = tail;
+            blocks.push((pool, contact, &pairs[range]));
+        }
+        blocks.into_par_iter().for_each(|(pool, contact, pairs)| pool.refill(contact, pairs.iter().map(history_of)));
         self.output.resize(pairs.len(), PairOutput::default());
         self.i_sums.clear();
         self.i_sums.resize(n, PairSum::default());
@@ -143,15 +247,14 @@ impl PairContacts {
             fill[j as usize] += 1;
         }
         release_spare(&mut self.j);
-        release_spare(&mut self.history);
-        release_spare(&mut self.touching);
+        release_spare(&mut self.contact);
         release_spare(&mut self.output);
         release_spare(&mut self.j_refs);
     }
 
     /// Number of pairs touching now.
     pub fn touching_count(&self) -> usize {
-        self.touching.iter().filter(|&&t| t).count()
+        self.pools.iter().map(ContactPool::live).sum()
     }
 
     /// Sum of the pair forces, torques and heat flows acting on particle slot `s`, in a fixed
@@ -163,7 +266,7 @@ impl PairContacts {
         let mut q = 0.0;
         for &k in &self.j_refs[self.j_offsets[s] as usize..self.j_offsets[s + 1] as usize] {
             let k = k as usize;
-            if !self.touching[k] {
+            if self.contact[k] == NOT_TOUCHING {
                 continue;
             }
             let out = &self.output[k];
@@ -335,5 +438,97 @@ impl WallContacts {
     /// Number of touching particle–wall feature contacts.
     pub fn touching_count(&self) -> usize {
         self.output.iter().map(|o| o.touching as usize).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A history told apart by its value `x`.
+    fn history(x: f64) -> ContactHistory {
+        ContactHistory { max_overlap: x, ..ContactHistory::default() }
+    }
+
+    /// A chain of `n` slots whose ids run backwards (slot s has id n − 1 − s), listed as the
+    /// pairs (s, s + 1) and (s, s + 2).
+    fn chain(n: u32) -> (Vec<ParticleId>, Vec<(u32, u32)>) {
+        let ids = (0..n).map(|s| ParticleId::from(n - 1 - s)).collect();
+        let pairs = (0..n).flat_map(|s| [(s, s + 1), (s, s + 2)]).filter(|&(_, j)| j < n).collect();
+        (ids, pairs)
+    }
+
+    /// Over several blocks, the carried histories land in the pools of their body i's block,
+    /// each pair finds its own, and saving gives back exactly what was carried.
+    #[test]
+    fn rebuild_carries_histories_into_the_blocks_pools_and_saves_them_back() {
+        let n = 3 * PAIR_BLOCK as u32 + 17;
+        let (ids, pairs) = chain(n);
+        // Every third pair touches; its history holds the sum of its ids.
+        let mut saved: Vec<SavedPair> = pairs
+            .iter()
+            .step_by(3)
+            .map(|&(i, j)| {
+                let (x, y) = (ids[i as usize], ids[j as usize]);
+                SavedPair { a: x.min(y), b: x.max(y), history: history((x + y) as f64) }
+            })
+            .collect();
+        saved.sort_by_key(|s| (s.a, s.b));
+        let mut contacts = PairContacts::default();
+        contacts.rebuild(&pairs, &ids, &IdOrder::of(&ids), &saved);
+        assert_eq!(contacts.pools.len(), (n as usize).div_ceil(PAIR_BLOCK));
+        assert_eq!(contacts.touching_count(), saved.len());
+        for (k, i, j) in contacts.ends() {
+            let expected = (k % 3 == 0).then(|| history((ids[i] + ids[j]) as f64));
+            assert_eq!(contacts.history_of(k).copied(), expected, "pair {k} ({i}, {j})");
+            assert_eq!(contacts.touching(k), k % 3 == 0);
+        }
+        for (b, pool) in contacts.pools.iter().enumerate() {
+            let in_block = contacts.ends().filter(|&(k, i, _)| i / PAIR_BLOCK == b && k % 3 == 0).count();
+            assert_eq!(pool.live(), in_block, "block {b}");
+        }
+        assert_eq!(contacts.saved(&ids), saved);
+        // A second rebuild from the saved list (the slots reversed) keeps every history.
+        let reversed: Vec<ParticleId> = ids.iter().rev().copied().collect();
+        let flipped: Vec<(u32, u32)> = pairs.iter().map(|&(i, j)| (n - 1 - j, n - 1 - i)).collect();
+        contacts.rebuild(&flipped, &reversed, &IdOrder::of(&reversed), &saved);
+        assert_eq!(contacts.saved(&reversed), saved);
+    }
+
+    /// A freed entry is taken by the next contact that opens, reset; the pool does not grow.
+    #[test]
+    fn a_pool_reuses_freed_entries() {
+        let mut pool = ContactPool::default();
+        let (a, b) = (pool.open(), pool.open());
+        *pool.get_mut(a) = history(1.0);
+        *pool.get_mut(b) = history(2.0);
+        pool.close(a);
+        assert_eq!(pool.live(), 1);
+        let c = pool.open();
+        assert_eq!(c, a);
+        assert_eq!(*pool.get(c), ContactHistory::default());
+        assert_eq!(*pool.get(b), history(2.0));
+        assert_eq!((pool.live(), pool.histories.len()), (2, 2));
+    }
+
+    /// Body j gathers exactly the outputs of its touching pairs, in pair order.
+    #[test]
+    fn gather_reads_body_js_pairs_from_their_blocks() {
+        let n = 2 * PAIR_BLOCK as u32 + 5;
+        let (ids, pairs) = chain(n);
+        let mut contacts = PairContacts::default();
+        contacts.rebuild(&pairs, &ids, &IdOrder::of(&ids), &[]);
+        // Open a contact for every pair whose body j is a multiple of 7, with force (k, 0, 0).
+        for (k, i, j) in contacts.ends().collect::<Vec<_>>() {
+            if j % 7 == 0 {
+                contacts.contact[k] = contacts.pools[i / PAIR_BLOCK].open();
+                contacts.output[k].force = DVec3::new(k as f64, 0.0, 0.0);
+            }
+        }
+        for s in 0..n as usize {
+            let expected: f64 =
+                contacts.ends().filter(|&(_, _, j)| j == s && j % 7 == 0).map(|(k, _, _)| -(k as f64)).sum();
+            assert_eq!(contacts.gather(s).0, DVec3::new(expected, 0.0, 0.0), "slot {s}");
+        }
     }
 }

@@ -332,7 +332,7 @@ impl Simulation {
         let n = self.particles.len();
         let mut with_particles = vec![0u32; n];
         for (k, i, j) in self.pairs.ends() {
-            if self.pairs.touching[k] {
+            if self.pairs.touching(k) {
                 with_particles[i] += 1;
                 with_particles[j] += 1;
             }

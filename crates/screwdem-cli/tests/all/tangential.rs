@@ -188,10 +188,10 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
             }
             pair_forces(&mut pairs, &p, &table, &domain, dt, None);
             let (t, n) = tangential(&pairs, &p);
-            let stored = pairs.history[0].tangential.vector;
+            let stored = pairs.history_of(0).expect("the pair touches").tangential.vector;
             worst_length = worst_length.max(rel_err(t.length(), t0));
             worst_plane = worst_plane.max(stored.dot(n).abs() / stored.length());
-            assert!(pairs.touching[0], "{name}: the pair must stay in contact");
+            assert!(pairs.touching(0), "{name}: the pair must stay in contact");
         }
         eprintln!("{name}: |T| drift {worst_length:.2e}, |T·n|/|T| {worst_plane:.2e}");
         assert!(worst_length < 1e-6, "{name}: |T| changed by {worst_length:e} (relative) in one revolution");
@@ -260,9 +260,9 @@ fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
     assert!(mean < 0.15 * FRICTION, "rolling: mean |F_t|/N = {mean}");
 }
 
-/// A contact that ends leaves nothing behind: once the pair separates, its history is cleared
+/// A contact that ends leaves nothing behind: once the pair separates, its history is closed
 /// and both bodies gather zero force, torque and heat from it (its output slot still holds the
-/// last force; the gather must skip it).
+/// last force; the gather must skip it), and a new contact of the pair starts afresh.
 #[test]
 fn a_pair_that_separates_gathers_nothing() {
     let table = law_table(walton_law(K1, 0.5, FRICTION));
@@ -276,10 +276,20 @@ fn a_pair_that_separates_gathers_nothing() {
     assert!(f.x > 0.0 && f.z > 0.0 && t.length() > 0.0, "touching and sheared: force {f}, torque {t}");
     p.position[1].x += 2.0e-5;
     pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
-    assert!(!pairs.touching[0]);
-    assert_eq!(pairs.history[0], Default::default());
+    assert!(!pairs.touching(0) && pairs.history_of(0).is_none());
+    assert_eq!(pairs.touching_count(), 0);
     for s in 0..2 {
         let (f, t, q) = pairs.gather(s);
         assert!(f == DVec3::ZERO && t == DVec3::ZERO && q == 0.0, "body {s}: force {f}, torque {t}, heat {q}");
     }
+    // Touching again at half the overlap, at rest: the contact starts afresh (no tangential
+    // spring, α_max the new overlap), although the pool reuses the entry the first one freed.
+    p.position[1].x -= 1.5e-5;
+    p.velocity[0] = DVec3::ZERO;
+    pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+    let history = pairs.history_of(0).expect("the pair touches again");
+    assert_eq!(history.tangential.vector, DVec3::ZERO);
+    let overlap = RADIUS + 2.0e-3 - (p.position[1] - p.position[0]).length();
+    assert!(rel_err(history.max_overlap, overlap) < 1e-9, "α_max {} against α {overlap}", history.max_overlap);
+    assert_eq!(pairs.touching_count(), 1);
 }
