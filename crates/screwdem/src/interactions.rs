@@ -406,23 +406,27 @@ impl WallContacts {
     pub fn rebuild(&mut self, entries: &[(u32, u16)], ids: &[ParticleId], order: &IdOrder, saved: &[SavedWallContact]) {
         let n = ids.len();
         let ranges = saved_ranges(ids, order, saved, |c| c.particle);
-        self.particle = entries.iter().map(|e| e.0).collect();
-        self.wall = entries.iter().map(|e| e.1).collect();
-        self.slots = entries
-            .par_iter()
-            .with_min_len(1024)
-            .map(|&(s, w)| {
-                let (start, end) = ranges[s as usize];
-                let mut slots = [FeatureSlot::default(); MAX_FEATURES];
-                for (slot, c) in
-                    slots.iter_mut().zip(saved[start as usize..end as usize].iter().filter(|c| c.wall == w))
-                {
-                    *slot = FeatureSlot { feature: c.feature, history: c.history };
-                }
-                slots
-            })
-            .collect();
-        self.output = vec![WallOutput::default(); entries.len()];
+        // The buffers are refilled in place, so the old entries' memory is not held beside the
+        // new ones.
+        self.particle.clear();
+        self.particle.extend(entries.iter().map(|e| e.0));
+        self.wall.clear();
+        self.wall.extend(entries.iter().map(|e| e.1));
+        self.slots.clear();
+        self.slots.par_extend(entries.par_iter().with_min_len(1024).map(|&(s, w)| {
+            let (start, end) = ranges[s as usize];
+            let mut slots = [FeatureSlot::default(); MAX_FEATURES];
+            for (slot, c) in slots.iter_mut().zip(saved[start as usize..end as usize].iter().filter(|c| c.wall == w)) {
+                *slot = FeatureSlot { feature: c.feature, history: c.history };
+            }
+            slots
+        }));
+        self.output.clear();
+        self.output.resize(entries.len(), WallOutput::default());
+        release_spare(&mut self.particle);
+        release_spare(&mut self.wall);
+        release_spare(&mut self.slots);
+        release_spare(&mut self.output);
         counting_offsets(&mut self.offsets, n, entries.iter().map(|e| e.0));
     }
 
