@@ -517,7 +517,7 @@ mod tests {
 
     /// Body j gathers exactly the outputs of its touching pairs, in pair order.
     #[test]
-    fn gather_reads_body_js_pairs_from_their_blocks() {
+    fn gather_reads_body_js_touching_pairs_in_pair_order() {
         let n = 2 * PAIR_BLOCK as u32 + 5;
         let (ids, pairs) = chain(n);
         let mut contacts = PairContacts::default();
