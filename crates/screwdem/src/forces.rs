@@ -77,6 +77,7 @@ pub fn pair_forces(
 ) {
     let PairContacts { j, first, contact, pools, output, i_sums, .. } = pairs;
     let n = i_sums.len();
+    debug_assert_eq!(pools.len(), n.div_ceil(PAIR_BLOCK), "one pool per block, as built by the rebuild");
     // Blocks of particles with the contiguous ranges of their pairs.
     let mut blocks = Vec::with_capacity(pools.len());
     let (mut contacts, mut out, mut sums) = (&mut contact[..], &mut output[..], &mut i_sums[..]);
