@@ -55,11 +55,13 @@ fn reduced_mass(i: &Body, j: &Body) -> f64 {
     }
 }
 
-/// Evaluates all candidate pairs, updating their histories: body i's share is summed per
-/// particle in pair order into `pairs.i_sums`, body j's share goes to `pairs.output` for its
-/// gather (written for touching pairs only). A pair that starts to touch opens a history in its
-/// block's [`ContactPool`], empty; one that stops closes it. The blocks of [`PAIR_BLOCK`]
-/// particles are evaluated in parallel, each in pair order.
+/// Evaluates all candidate pairs, updating their histories. The blocks of [`PAIR_BLOCK`]
+/// particles (as body i) are evaluated in parallel, each in pair order. Within a block, body
+/// i's share and, when body j is in the same block, body j's share are summed into
+/// `pairs.block_sums` (a particle's share as body j comes from lower slots, so it is complete
+/// before its own pairs are evaluated, and added first); a pair across blocks leaves body j's
+/// share in `pairs.output` for j's gather (written for touching pairs only). A pair that starts
+/// to touch opens a history in its block's [`ContactPool`], empty; one that stops closes it.
 ///
 /// Overlap α = R_i + R_j − |d|, normal n = d/|d| with d the minimum-image x_i − x_j. The contact
 /// point lies at mid-overlap, at lever arms l_i = R_i − α/2 and l_j = R_j − α/2 (l_i + l_j = |d|,
@@ -75,12 +77,12 @@ pub fn pair_forces(
     dt: f64,
     heat: Option<&HeatModel>,
 ) {
-    let PairContacts { j, first, contact, pools, output, i_sums, .. } = pairs;
-    let n = i_sums.len();
+    let PairContacts { j, first, contact, pools, output, block_sums, .. } = pairs;
+    let n = block_sums.len();
     debug_assert_eq!(pools.len(), n.div_ceil(PAIR_BLOCK), "one pool per block, as built by the rebuild");
     // Blocks of particles with the contiguous ranges of their pairs.
     let mut blocks = Vec::with_capacity(pools.len());
-    let (mut contacts, mut out, mut sums) = (&mut contact[..], &mut output[..], &mut i_sums[..]);
+    let (mut contacts, mut out, mut sums) = (&mut contact[..], &mut output[..], &mut block_sums[..]);
     for (pool, start) in pools.iter_mut().zip((0..n).step_by(PAIR_BLOCK)) {
         let end = (start + PAIR_BLOCK).min(n);
         let len = (first[end] - first[start]) as usize;
@@ -93,21 +95,34 @@ pub fn pair_forces(
     let (j, first) = (&j[..], &first[..]);
     blocks.into_par_iter().for_each(|(start, pool, contacts, out, sums)| {
         let k0 = first[start] as usize;
-        for (a, sum) in (start..).zip(sums.iter_mut()) {
+        let end = start + sums.len();
+        sums.fill(PairSum::default());
+        for a in start..end {
             let body_i = Body::of(p, a);
             let mut own = PairSum::default();
             let pairs = first[a] as usize..first[a + 1] as usize;
             for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
+                let b = b as usize;
                 if let Some((o, torque_i)) =
-                    evaluate_pair(&body_i, p, b as usize, laws, domain, dt, heat, pool, &mut contacts[local])
+                    evaluate_pair(&body_i, p, b, laws, domain, dt, heat, pool, &mut contacts[local])
                 {
                     own.force += o.force;
                     own.torque += torque_i;
                     own.heat += o.heat;
-                    out[local] = o;
+                    if b < end {
+                        let sum_j = &mut sums[b - start];
+                        sum_j.force -= o.force;
+                        sum_j.torque += o.torque_j;
+                        sum_j.heat -= o.heat;
+                    } else {
+                        out[local] = o;
+                    }
                 }
             }
-            *sum = own;
+            let sum = &mut sums[a - start];
+            sum.force += own.force;
+            sum.torque += own.torque;
+            sum.heat += own.heat;
         }
     });
 }

@@ -31,7 +31,8 @@ pub struct SavedWallContact {
 
 /// Per-step output of one pair, kept for body j's gather: the force on i (on j it is the
 /// opposite), the torque on j, and the heat flow into i (j receives the opposite). Body i's
-/// share is summed while the pairs are evaluated ([`PairContacts::i_sums`]).
+/// share is summed while the pairs are evaluated ([`PairContacts::block_sums`]), and so is body
+/// j's when j is in the same block as i; only pairs across blocks keep their output.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PairOutput {
     /// Force on i (N).
@@ -42,7 +43,7 @@ pub struct PairOutput {
     pub heat: f64,
 }
 
-/// What one particle receives from the pairs in which it is body i, summed in pair order.
+/// What one particle receives from the pairs of its own block (see [`PairContacts::block_sums`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PairSum {
     /// Force (N).
@@ -130,8 +131,9 @@ impl ContactPool {
 
 /// Candidate pairs of the neighbour list with their contacts, sorted by body i (a half list:
 /// i < j by slot), so the pairs of slot s as body i are the contiguous range
-/// `first[s]..first[s + 1]`. Per candidate the list keeps 68 bytes (`j`, `contact`, `output`,
-/// `j_refs`); histories are kept only for touching pairs, in per-block [`ContactPool`]s.
+/// `first[s]..first[s + 1]`. Per candidate the list keeps 64 bytes (`j`, `contact`, `output`)
+/// and 4 more for a pair across blocks (`j_refs`); histories are kept only for touching pairs,
+/// in per-block [`ContactPool`]s.
 #[derive(Clone, Debug, Default)]
 pub struct PairContacts {
     pub j: Vec<u32>,
@@ -141,12 +143,15 @@ pub struct PairContacts {
     pub contact: Vec<u32>,
     /// Per block of [`PAIR_BLOCK`] particles (as body i), the histories of its touching pairs.
     pub pools: Vec<ContactPool>,
-    /// Per pair, body j's share of the last evaluation (slots of pairs that do not touch hold
+    /// Per pair across blocks (body j in a later block than body i), body j's share of the
+    /// last evaluation (slots of pairs that do not touch, and of pairs within a block, hold
     /// stale values and are never read).
     pub output: Vec<PairOutput>,
-    /// Per particle slot, its share as body i of the last evaluation.
-    pub i_sums: Vec<PairSum>,
-    /// Gather table of body j: the pairs in which slot s is body j are
+    /// Per particle slot, what it received at the last evaluation from the pairs of its own
+    /// block: as body j of the pairs whose body i is in the block (in pair order), then as
+    /// body i (in pair order).
+    pub block_sums: Vec<PairSum>,
+    /// Gather table of body j for the pairs across blocks: those in which slot s is body j are
     /// `j_refs[j_offsets[s]..j_offsets[s + 1]]`, in pair order.
     pub j_offsets: Vec<u32>,
     pub j_refs: Vec<u32>,
@@ -236,13 +241,14 @@ impl PairContacts {
         }
         blocks.into_par_iter().for_each(|(pool, contact, pairs)| pool.refill(contact, pairs.iter().map(history_of)));
         self.output.resize(pairs.len(), PairOutput::default());
-        self.i_sums.clear();
-        self.i_sums.resize(n, PairSum::default());
-        // Counting sort of the pairs by body j, in pair order.
-        counting_offsets(&mut self.j_offsets, n, pairs.iter().map(|p| p.1));
+        self.block_sums.clear();
+        self.block_sums.resize(n, PairSum::default());
+        // Counting sort of the pairs across blocks by body j, in pair order.
+        let across = |&(i, j): &(u32, u32)| i as usize / PAIR_BLOCK != j as usize / PAIR_BLOCK;
+        counting_offsets(&mut self.j_offsets, n, pairs.iter().filter(|p| across(p)).map(|p| p.1));
         let mut fill = self.j_offsets[..n].to_vec();
-        self.j_refs.resize(pairs.len(), 0);
-        for (k, &(_, j)) in pairs.iter().enumerate() {
+        self.j_refs.resize(self.j_offsets[n] as usize, 0);
+        for (k, &(_, j)) in pairs.iter().enumerate().filter(|(_, p)| across(p)) {
             self.j_refs[fill[j as usize] as usize] = k as u32;
             fill[j as usize] += 1;
         }
@@ -258,7 +264,8 @@ impl PairContacts {
     }
 
     /// Sum of the pair forces, torques and heat flows acting on particle slot `s`, in a fixed
-    /// order: its pairs as body j in pair order (touching pairs only), then its sum as body i.
+    /// order: its pairs across blocks as body j in pair order (touching pairs only), then its
+    /// block's sum.
     #[inline]
     pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
         let mut f = DVec3::ZERO;
@@ -274,7 +281,7 @@ impl PairContacts {
             t += out.torque_j;
             q -= out.heat;
         }
-        let own = &self.i_sums[s];
+        let own = &self.block_sums[s];
         (f + own.force, t + own.torque, q + own.heat)
     }
 }
@@ -515,24 +522,35 @@ mod tests {
         assert_eq!((pool.live(), pool.histories.len()), (2, 2));
     }
 
-    /// Body j gathers exactly the outputs of its touching pairs, in pair order.
+    /// Body j gathers exactly the outputs of its touching pairs across blocks, in pair order,
+    /// then its block's sum; the pairs within a block are left to the block's sum.
     #[test]
-    fn gather_reads_body_js_touching_pairs_in_pair_order() {
+    fn gather_reads_body_js_touching_pairs_across_blocks() {
         let n = 2 * PAIR_BLOCK as u32 + 5;
         let (ids, pairs) = chain(n);
         let mut contacts = PairContacts::default();
         contacts.rebuild(&pairs, &ids, &IdOrder::of(&ids), &[]);
-        // Open a contact for every pair whose body j is a multiple of 7, with force (k, 0, 0).
+        let across = |i: usize, j: usize| i / PAIR_BLOCK != j / PAIR_BLOCK;
+        assert_eq!(contacts.j_refs.len(), contacts.ends().filter(|&(_, i, j)| across(i, j)).count());
+        assert_eq!(contacts.j_refs.len(), 2 + 1 + 2 + 1, "(s, s + 1) and (s, s + 2) across two boundaries");
+        // Open a contact for every pair whose body j is odd, with force (k, 0, 0) on body i, and
+        // give each slot a block sum of (0, s, 0).
         for (k, i, j) in contacts.ends().collect::<Vec<_>>() {
-            if j % 7 == 0 {
+            if j % 2 == 1 {
                 contacts.contact[k] = contacts.pools[i / PAIR_BLOCK].open();
                 contacts.output[k].force = DVec3::new(k as f64, 0.0, 0.0);
             }
         }
+        for (s, sum) in contacts.block_sums.iter_mut().enumerate() {
+            sum.force = DVec3::new(0.0, s as f64, 0.0);
+        }
         for s in 0..n as usize {
-            let expected: f64 =
-                contacts.ends().filter(|&(_, _, j)| j == s && j % 7 == 0).map(|(k, _, _)| -(k as f64)).sum();
-            assert_eq!(contacts.gather(s).0, DVec3::new(expected, 0.0, 0.0), "slot {s}");
+            let expected: f64 = contacts
+                .ends()
+                .filter(|&(_, i, j)| j == s && j % 2 == 1 && across(i, j))
+                .map(|(k, _, _)| -(k as f64))
+                .sum();
+            assert_eq!(contacts.gather(s).0, DVec3::new(expected, s as f64, 0.0), "slot {s}");
         }
     }
 }

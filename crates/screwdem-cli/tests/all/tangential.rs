@@ -152,7 +152,7 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
         loop {
             pair_forces(&mut pairs, &p, &table, &domain, dt, None);
             steps += 1;
-            let f = pairs.output[0].force;
+            let f = pairs.block_sums[0].force;
             if (f - f.x * DVec3::X).length() >= target {
                 break;
             }
@@ -171,7 +171,7 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
         let omega = omega_rate * axis;
         let tangential = |pairs: &PairContacts, p: &Particles| {
             let n = (p.position[0] - p.position[1]).normalize();
-            let f = pairs.output[0].force;
+            let f = pairs.block_sums[0].force;
             (f - f.dot(n) * n, n)
         };
         let (t0, _) = tangential(&pairs, &p);
@@ -261,8 +261,8 @@ fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
 }
 
 /// A contact that ends leaves nothing behind: once the pair separates, its history is closed
-/// and both bodies gather zero force, torque and heat from it (its output slot still holds the
-/// last force; the gather must skip it), and a new contact of the pair starts afresh.
+/// and both bodies gather zero force, torque and heat from it (its block's sums are
+/// evaluated afresh at every step), and a new contact of the pair starts afresh.
 #[test]
 fn a_pair_that_separates_gathers_nothing() {
     let table = law_table(walton_law(K1, 0.5, FRICTION));
