@@ -7,7 +7,7 @@ use crate::contact::{ContactPoint, LawTable};
 use crate::domain::Domain;
 use crate::interactions::{
     ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PAIR_BLOCK, PairContacts, PairOutput, PairSum, WallContacts,
-    WallOutput,
+    WallOutput, block_pairs,
 };
 use crate::particles::Particles;
 use crate::walls::{Wall, WallPose};
@@ -83,9 +83,9 @@ pub fn pair_forces(
     // Blocks of particles with the contiguous ranges of their pairs.
     let mut blocks = Vec::with_capacity(pools.len());
     let (mut contacts, mut out, mut sums) = (&mut contact[..], &mut output[..], &mut block_sums[..]);
-    for (pool, start) in pools.iter_mut().zip((0..n).step_by(PAIR_BLOCK)) {
-        let end = (start + PAIR_BLOCK).min(n);
-        let len = (first[end] - first[start]) as usize;
+    for (b, pool) in pools.iter_mut().enumerate() {
+        let (start, end) = (b * PAIR_BLOCK, ((b + 1) * PAIR_BLOCK).min(n));
+        let len = block_pairs(first, b).len();
         let (c, c_rest) = std::mem::take(&mut contacts).split_at_mut(len);
         let (o, o_rest) = std::mem::take(&mut out).split_at_mut(len);
         let (s, s_rest) = std::mem::take(&mut sums).split_at_mut(end - start);

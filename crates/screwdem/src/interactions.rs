@@ -58,6 +58,13 @@ pub struct PairSum {
 /// contact pools and every sum are the same whatever the thread count.
 pub const PAIR_BLOCK: usize = 256;
 
+/// The pairs of block `block` (slots `block·PAIR_BLOCK..` as body i) in a list whose pairs of
+/// slot s are `first[s]..first[s + 1]`.
+pub fn block_pairs(first: &[u32], block: usize) -> std::ops::Range<usize> {
+    let n = first.len() - 1;
+    first[block * PAIR_BLOCK] as usize..first[((block + 1) * PAIR_BLOCK).min(n)] as usize
+}
+
 /// Marks a candidate pair that does not touch (it has no history in its block's pool).
 pub const NOT_TOUCHING: u32 = u32::MAX;
 
@@ -234,7 +241,7 @@ impl PairContacts {
         let mut rest = &mut self.contact[..];
         let mut blocks = Vec::with_capacity(self.pools.len());
         for (b, pool) in self.pools.iter_mut().enumerate() {
-            let range = first[b * PAIR_BLOCK] as usize..first[((b + 1) * PAIR_BLOCK).min(n)] as usize;
+            let range = block_pairs(first, b);
             let (contact, tail) = std::mem::take(&mut rest).split_at_mut(range.len());
             rest = tail;
             blocks.push((pool, contact, &pairs[range]));
