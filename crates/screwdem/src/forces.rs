@@ -60,7 +60,7 @@ fn reduced_mass(i: &Body, j: &Body) -> f64 {
 /// i's share and, when body j is in the same block, body j's share are summed into
 /// `pairs.block_sums` (a particle's share as body j comes from lower slots, so it is complete
 /// before its own pairs are evaluated, and added first); a pair across blocks leaves body j's
-/// share in `pairs.output` for j's gather (written for touching pairs only). A pair that starts
+/// share in `pairs.output` for j's gather (zeroed when it stops touching). A pair that starts
 /// to touch opens a history in its block's [`ContactPool`], empty; one that stops closes it.
 ///
 /// Overlap α = R_i + R_j − |d|, normal n = d/|d| with d the minimum-image x_i − x_j. The contact
@@ -77,7 +77,7 @@ pub fn pair_forces(
     dt: f64,
     heat: Option<&HeatModel>,
 ) {
-    let PairContacts { j, first, contact, pools, output, block_sums, .. } = pairs;
+    let PairContacts { j, first, contact, pools, output, across_first, block_sums, .. } = pairs;
     let n = block_sums.len();
     debug_assert_eq!(pools.len(), n.div_ceil(PAIR_BLOCK), "one pool per block, as built by the rebuild");
     // Blocks of particles with the contiguous ranges of their pairs.
@@ -87,7 +87,7 @@ pub fn pair_forces(
         let (start, end) = (b * PAIR_BLOCK, ((b + 1) * PAIR_BLOCK).min(n));
         let len = block_pairs(first, b).len();
         let (c, c_rest) = std::mem::take(&mut contacts).split_at_mut(len);
-        let (o, o_rest) = std::mem::take(&mut out).split_at_mut(len);
+        let (o, o_rest) = std::mem::take(&mut out).split_at_mut((across_first[b + 1] - across_first[b]) as usize);
         let (s, s_rest) = std::mem::take(&mut sums).split_at_mut(end - start);
         (contacts, out, sums) = (c_rest, o_rest, s_rest);
         blocks.push((start, pool, c, o, s));
@@ -97,27 +97,32 @@ pub fn pair_forces(
         let k0 = first[start] as usize;
         let end = start + sums.len();
         sums.fill(PairSum::default());
+        // This block's next pair across blocks, as an index into `out`.
+        let mut across = 0;
         for a in start..end {
             let body_i = Body::of(p, a);
             let mut own = PairSum::default();
             let pairs = first[a] as usize..first[a + 1] as usize;
             for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
                 let b = b as usize;
-                if let Some((o, torque_i)) =
-                    evaluate_pair(&body_i, p, b, laws, domain, dt, heat, pool, &mut contacts[local])
-                {
+                let was_touching = contacts[local] != NOT_TOUCHING;
+                let evaluated = evaluate_pair(&body_i, p, b, laws, domain, dt, heat, pool, &mut contacts[local]);
+                if let Some((o, torque_i)) = evaluated {
                     own.force += o.force;
                     own.torque += torque_i;
                     own.heat += o.heat;
                     if b < end {
                         let sum_j = &mut sums[b - start];
                         sum_j.force -= o.force;
-                        sum_j.torque += o.torque_j;
+                        sum_j.torque -= o.minus_torque_j;
                         sum_j.heat -= o.heat;
                     } else {
-                        out[local] = o;
+                        out[across] = o;
                     }
+                } else if was_touching && b >= end {
+                    out[across] = PairOutput::default();
                 }
+                across += usize::from(b >= end);
             }
             let sum = &mut sums[a - start];
             sum.force += own.force;
@@ -178,7 +183,7 @@ fn evaluate_pair(
         let radius = h.pair_radius(i.radius, j.radius, dist);
         h.pair_conductance(i.material, j.material, radius) * (p.temperature[b] - p.temperature[i.slot])
     });
-    Some((PairOutput { force: f.total(n), torque_j: -lever_j * n_cross_ft, heat }, -lever_i * n_cross_ft))
+    Some((PairOutput { force: f.total(n), minus_torque_j: lever_j * n_cross_ft, heat }, -lever_i * n_cross_ft))
 }
 
 /// Evaluates all particle–wall entries into `contacts.output`, updating feature histories.

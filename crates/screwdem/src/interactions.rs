@@ -30,15 +30,17 @@ pub struct SavedWallContact {
 }
 
 /// Per-step output of one pair, kept for body j's gather: the force on i (on j it is the
-/// opposite), the torque on j, and the heat flow into i (j receives the opposite). Body i's
-/// share is summed while the pairs are evaluated ([`PairContacts::block_sums`]), and so is body
-/// j's when j is in the same block as i; only pairs across blocks keep their output.
+/// opposite), the opposite of the torque on j, and the heat flow into i (j receives the
+/// opposite). Body j subtracts every field, so a zero output (a pair not touching) leaves its
+/// sums exactly as they were, −0.0 included. Body i's share is summed while the pairs are
+/// evaluated ([`PairContacts::block_sums`]), and so is body j's when j is in the same block as
+/// i; only pairs across blocks keep their output.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PairOutput {
     /// Force on i (N).
     pub force: DVec3,
-    /// Torque on j about its centre (N·m).
-    pub torque_j: DVec3,
+    /// −τ_j, the opposite of the torque on j about its centre (N·m).
+    pub minus_torque_j: DVec3,
     /// Heat flow into i (W).
     pub heat: f64,
 }
@@ -138,9 +140,9 @@ impl ContactPool {
 
 /// Candidate pairs of the neighbour list with their contacts, sorted by body i (a half list:
 /// i < j by slot), so the pairs of slot s as body i are the contiguous range
-/// `first[s]..first[s + 1]`. Per candidate the list keeps 64 bytes (`j`, `contact`, `output`)
-/// and 4 more for a pair across blocks (`j_refs`); histories are kept only for touching pairs,
-/// in per-block [`ContactPool`]s.
+/// `first[s]..first[s + 1]`. Per candidate the list keeps 8 bytes (`j`, `contact`), and 60 more
+/// for a pair across blocks (`output`, `j_refs`); histories are kept only for touching pairs, in
+/// per-block [`ContactPool`]s.
 #[derive(Clone, Debug, Default)]
 pub struct PairContacts {
     pub j: Vec<u32>,
@@ -150,16 +152,17 @@ pub struct PairContacts {
     pub contact: Vec<u32>,
     /// Per block of [`PAIR_BLOCK`] particles (as body i), the histories of its touching pairs.
     pub pools: Vec<ContactPool>,
-    /// Per pair across blocks (body j in a later block than body i), body j's share of the
-    /// last evaluation (slots of pairs that do not touch, and of pairs within a block, hold
-    /// stale values and are never read).
+    /// Per pair across blocks (body j in a later block than body i), in pair order, body j's
+    /// share of the last evaluation; zero for a pair not touching. Those of block b are
+    /// `output[across_first[b]..across_first[b + 1]]`.
     pub output: Vec<PairOutput>,
+    pub across_first: Vec<u32>,
     /// Per particle slot, what it received at the last evaluation from the pairs of its own
     /// block: as body j of the pairs whose body i is in the block (in pair order), then as
     /// body i (in pair order).
     pub block_sums: Vec<PairSum>,
-    /// Gather table of body j for the pairs across blocks: those in which slot s is body j are
-    /// `j_refs[j_offsets[s]..j_offsets[s + 1]]`, in pair order.
+    /// Gather table of body j for the pairs across blocks: the indices into `output` of those
+    /// in which slot s is body j are `j_refs[j_offsets[s]..j_offsets[s + 1]]`, in pair order.
     pub j_offsets: Vec<u32>,
     pub j_refs: Vec<u32>,
 }
@@ -247,16 +250,23 @@ impl PairContacts {
             blocks.push((pool, contact, &pairs[range]));
         }
         blocks.into_par_iter().for_each(|(pool, contact, pairs)| pool.refill(contact, pairs.iter().map(history_of)));
-        self.output.resize(pairs.len(), PairOutput::default());
         self.block_sums.clear();
         self.block_sums.resize(n, PairSum::default());
-        // Counting sort of the pairs across blocks by body j, in pair order.
+        // The pairs across blocks, numbered in pair order, and counted per block.
         let across = |&(i, j): &(u32, u32)| i as usize / PAIR_BLOCK != j as usize / PAIR_BLOCK;
+        counting_offsets(
+            &mut self.across_first,
+            self.pools.len(),
+            pairs.iter().filter(|p| across(p)).map(|p| p.0 / PAIR_BLOCK as u32),
+        );
+        self.output.clear();
+        self.output.resize(self.across_first[self.pools.len()] as usize, PairOutput::default());
+        // Counting sort of the pairs across blocks by body j, in pair order.
         counting_offsets(&mut self.j_offsets, n, pairs.iter().filter(|p| across(p)).map(|p| p.1));
         let mut fill = self.j_offsets[..n].to_vec();
         self.j_refs.resize(self.j_offsets[n] as usize, 0);
-        for (k, &(_, j)) in pairs.iter().enumerate().filter(|(_, p)| across(p)) {
-            self.j_refs[fill[j as usize] as usize] = k as u32;
+        for (c, &(_, j)) in pairs.iter().filter(|p| across(p)).enumerate() {
+            self.j_refs[fill[j as usize] as usize] = c as u32;
             fill[j as usize] += 1;
         }
         release_spare(&mut self.j);
@@ -271,21 +281,17 @@ impl PairContacts {
     }
 
     /// Sum of the pair forces, torques and heat flows acting on particle slot `s`, in a fixed
-    /// order: its pairs across blocks as body j in pair order (touching pairs only), then its
-    /// block's sum.
+    /// order: its pairs across blocks as body j in pair order (those not touching give zero),
+    /// then its block's sum.
     #[inline]
     pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
         let mut f = DVec3::ZERO;
         let mut t = DVec3::ZERO;
         let mut q = 0.0;
-        for &k in &self.j_refs[self.j_offsets[s] as usize..self.j_offsets[s + 1] as usize] {
-            let k = k as usize;
-            if self.contact[k] == NOT_TOUCHING {
-                continue;
-            }
-            let out = &self.output[k];
+        for &c in &self.j_refs[self.j_offsets[s] as usize..self.j_offsets[s + 1] as usize] {
+            let out = &self.output[c as usize];
             f -= out.force;
-            t += out.torque_j;
+            t -= out.minus_torque_j;
             q -= out.heat;
         }
         let own = &self.block_sums[s];
@@ -529,10 +535,11 @@ mod tests {
         assert_eq!((pool.live(), pool.histories.len()), (2, 2));
     }
 
-    /// Body j gathers exactly the outputs of its touching pairs across blocks, in pair order,
-    /// then its block's sum; the pairs within a block are left to the block's sum.
+    /// Body j gathers exactly the outputs of its pairs across blocks, in pair order, then its
+    /// block's sum; the pairs within a block are left to the block's sum. A rebuild leaves every
+    /// output zero.
     #[test]
-    fn gather_reads_body_js_touching_pairs_across_blocks() {
+    fn gather_reads_body_js_pairs_across_blocks() {
         let n = 2 * PAIR_BLOCK as u32 + 5;
         let (ids, pairs) = chain(n);
         let mut contacts = PairContacts::default();
@@ -540,12 +547,14 @@ mod tests {
         let across = |i: usize, j: usize| i / PAIR_BLOCK != j / PAIR_BLOCK;
         assert_eq!(contacts.j_refs.len(), contacts.ends().filter(|&(_, i, j)| across(i, j)).count());
         assert_eq!(contacts.j_refs.len(), 2 + 1 + 2 + 1, "(s, s + 1) and (s, s + 2) across two boundaries");
-        // Open a contact for every pair whose body j is odd, with force (k, 0, 0) on body i, and
-        // give each slot a block sum of (0, s, 0).
-        for (k, i, j) in contacts.ends().collect::<Vec<_>>() {
+        assert_eq!(contacts.across_first, [0, 3, 6, 6]);
+        assert!((0..n as usize).all(|s| contacts.gather(s) == (DVec3::ZERO, DVec3::ZERO, 0.0)));
+        // Give every pair across blocks whose body j is odd a force (k, 0, 0) on body i, and
+        // each slot a block sum of (0, s, 0).
+        let across_pairs: Vec<(usize, usize, usize)> = contacts.ends().filter(|&(_, i, j)| across(i, j)).collect();
+        for (c, &(k, _, j)) in across_pairs.iter().enumerate() {
             if j % 2 == 1 {
-                contacts.contact[k] = contacts.pools[i / PAIR_BLOCK].open();
-                contacts.output[k].force = DVec3::new(k as f64, 0.0, 0.0);
+                contacts.output[c].force = DVec3::new(k as f64, 0.0, 0.0);
             }
         }
         for (s, sum) in contacts.block_sums.iter_mut().enumerate() {

@@ -6,7 +6,7 @@ use screwdem::DVec3;
 use screwdem::contact::{TangentialHistory, TangentialInput, TangentialModel};
 use screwdem::domain::Domain;
 use screwdem::forces::pair_forces;
-use screwdem::interactions::{IdOrder, PairContacts};
+use screwdem::interactions::{IdOrder, PAIR_BLOCK, PairContacts};
 use screwdem::particles::Particles;
 use std::f64::consts::PI;
 
@@ -112,12 +112,22 @@ fn walton_force_controlled_loop_energy() {
 
 /// Two touching pellets (radii 1.5 and 2 mm) along x with overlap `overlap`, listed as a pair.
 fn touching_pair(overlap: f64) -> (Particles, PairContacts) {
+    touching_pair_at(overlap, 1)
+}
+
+/// [`touching_pair`] with the second sphere in slot `partner` (≥ 1); the slots between hold
+/// spheres far apart, in no pair, so `partner` ≥ [`PAIR_BLOCK`] makes the pair one across
+/// blocks.
+fn touching_pair_at(overlap: f64, partner: usize) -> (Particles, PairContacts) {
     let (r1, r2) = (RADIUS, 2.0e-3);
     let mut p = Particles::default();
     p.push(sphere(DVec3::ZERO, DVec3::ZERO, r1));
+    for k in 1..partner {
+        p.push(sphere(DVec3::new(0.0, k as f64, 0.0), DVec3::ZERO, r1));
+    }
     p.push(sphere(DVec3::new(r1 + r2 - overlap, 0.0, 0.0), DVec3::ZERO, r2));
     let mut pairs = PairContacts::default();
-    pairs.rebuild(&[(0, 1)], &p.id, &IdOrder::of(&p.id), &[]);
+    pairs.rebuild(&[(0, partner as u32)], &p.id, &IdOrder::of(&p.id), &[]);
     (p, pairs)
 }
 
@@ -262,34 +272,39 @@ fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
 
 /// A contact that ends leaves nothing behind: once the pair separates, its history is closed
 /// and both bodies gather zero force, torque and heat from it (its block's sums are
-/// evaluated afresh at every step), and a new contact of the pair starts afresh.
+/// evaluated afresh at every step; a pair across blocks has its output zeroed), and a new
+/// contact of the pair starts afresh. Checked for a pair within a block and one across blocks.
 #[test]
 fn a_pair_that_separates_gathers_nothing() {
     let table = law_table(walton_law(K1, 0.5, FRICTION));
     let domain = Domain::default();
-    let (mut p, mut pairs) = touching_pair(1.0e-5);
-    p.velocity[0] = DVec3::new(0.0, 0.0, 1e-3);
-    for _ in 0..10 {
+    for j in [1, PAIR_BLOCK] {
+        let (mut p, mut pairs) = touching_pair_at(1.0e-5, j);
+        p.velocity[0] = DVec3::new(0.0, 0.0, 1e-3);
+        for _ in 0..10 {
+            pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+        }
+        let (f, t, _) = pairs.gather(j);
+        assert!(f.x > 0.0 && f.z > 0.0 && t.length() > 0.0, "slot {j} touching and sheared: force {f}, torque {t}");
+        p.position[j].x += 2.0e-5;
         pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+        assert!(!pairs.touching(0) && pairs.history_of(0).is_none());
+        assert_eq!(pairs.touching_count(), 0);
+        for s in [0, j] {
+            let (f, t, q) = pairs.gather(s);
+            assert!(f == DVec3::ZERO && t == DVec3::ZERO && q == 0.0, "body {s}: force {f}, torque {t}, heat {q}");
+        }
+        // Touching again at half the overlap, at rest: the contact starts afresh (no
+        // tangential spring, α_max the new overlap), although the pool reuses the entry the
+        // first one freed.
+        p.position[j].x -= 1.5e-5;
+        p.velocity[0] = DVec3::ZERO;
+        pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+        let history = pairs.history_of(0).expect("the pair touches again");
+        assert_eq!(history.tangential.vector, DVec3::ZERO);
+        let overlap = RADIUS + 2.0e-3 - (p.position[j] - p.position[0]).length();
+        assert!(rel_err(history.max_overlap, overlap) < 1e-9, "α_max {} against α {overlap}", history.max_overlap);
+        assert_eq!(pairs.touching_count(), 1);
+        assert_eq!(pairs.gather(j).0, -pairs.gather(0).0, "slot {j}: equal and opposite again");
     }
-    let (f, t, _) = pairs.gather(1);
-    assert!(f.x > 0.0 && f.z > 0.0 && t.length() > 0.0, "touching and sheared: force {f}, torque {t}");
-    p.position[1].x += 2.0e-5;
-    pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
-    assert!(!pairs.touching(0) && pairs.history_of(0).is_none());
-    assert_eq!(pairs.touching_count(), 0);
-    for s in 0..2 {
-        let (f, t, q) = pairs.gather(s);
-        assert!(f == DVec3::ZERO && t == DVec3::ZERO && q == 0.0, "body {s}: force {f}, torque {t}, heat {q}");
-    }
-    // Touching again at half the overlap, at rest: the contact starts afresh (no tangential
-    // spring, α_max the new overlap), although the pool reuses the entry the first one freed.
-    p.position[1].x -= 1.5e-5;
-    p.velocity[0] = DVec3::ZERO;
-    pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
-    let history = pairs.history_of(0).expect("the pair touches again");
-    assert_eq!(history.tangential.vector, DVec3::ZERO);
-    let overlap = RADIUS + 2.0e-3 - (p.position[1] - p.position[0]).length();
-    assert!(rel_err(history.max_overlap, overlap) < 1e-9, "α_max {} against α {overlap}", history.max_overlap);
-    assert_eq!(pairs.touching_count(), 1);
 }
