@@ -7,7 +7,7 @@ use crate::contact::{ContactPoint, LawTable};
 use crate::domain::Domain;
 use crate::interactions::{
     ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PAIR_BLOCK, PairContacts, PairOutput, PairSum, WallContacts,
-    WallOutput, block_pairs,
+    WallOutput, across_blocks, block_pairs,
 };
 use crate::particles::Particles;
 use crate::walls::{Wall, WallPose};
@@ -105,24 +105,25 @@ pub fn pair_forces(
             let pairs = first[a] as usize..first[a + 1] as usize;
             for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
                 let b = b as usize;
+                let pair_across = across_blocks(a, b);
                 let was_touching = contacts[local] != NOT_TOUCHING;
                 let evaluated = evaluate_pair(&body_i, p, b, laws, domain, dt, heat, pool, &mut contacts[local]);
                 if let Some((o, torque_i)) = evaluated {
                     own.force += o.force;
                     own.torque += torque_i;
                     own.heat += o.heat;
-                    if b < end {
+                    if pair_across {
+                        out[across] = o;
+                    } else {
                         let sum_j = &mut sums[b - start];
                         sum_j.force -= o.force;
                         sum_j.torque -= o.minus_torque_j;
                         sum_j.heat -= o.heat;
-                    } else {
-                        out[across] = o;
                     }
-                } else if was_touching && b >= end {
+                } else if was_touching && pair_across {
                     out[across] = PairOutput::default();
                 }
-                across += usize::from(b >= end);
+                across += usize::from(pair_across);
             }
             let sum = &mut sums[a - start];
             sum.force += own.force;

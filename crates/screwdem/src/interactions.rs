@@ -67,6 +67,13 @@ pub fn block_pairs(first: &[u32], block: usize) -> std::ops::Range<usize> {
     first[block * PAIR_BLOCK] as usize..first[((block + 1) * PAIR_BLOCK).min(n)] as usize
 }
 
+/// Whether the pair of slots i and j has its bodies in different blocks of [`PAIR_BLOCK`]; such
+/// a pair keeps body j's share in [`PairContacts::output`] for j's gather.
+#[inline]
+pub fn across_blocks(i: usize, j: usize) -> bool {
+    i / PAIR_BLOCK != j / PAIR_BLOCK
+}
+
 /// Marks a candidate pair that does not touch (it has no history in its block's pool).
 pub const NOT_TOUCHING: u32 = u32::MAX;
 
@@ -156,6 +163,8 @@ pub struct PairContacts {
     /// share of the last evaluation; zero for a pair not touching. Those of block b are
     /// `output[across_first[b]..across_first[b + 1]]`.
     pub output: Vec<PairOutput>,
+    /// Per block, the index in `output` of its first pair across blocks (one more entry: the
+    /// total).
     pub across_first: Vec<u32>,
     /// Per particle slot, what it received at the last evaluation from the pairs of its own
     /// block: as body j of the pairs whose body i is in the block (in pair order), then as
@@ -253,7 +262,7 @@ impl PairContacts {
         self.block_sums.clear();
         self.block_sums.resize(n, PairSum::default());
         // The pairs across blocks, numbered in pair order, and counted per block.
-        let across = |&(i, j): &(u32, u32)| i as usize / PAIR_BLOCK != j as usize / PAIR_BLOCK;
+        let across = |&(i, j): &(u32, u32)| across_blocks(i as usize, j as usize);
         counting_offsets(
             &mut self.across_first,
             self.pools.len(),
