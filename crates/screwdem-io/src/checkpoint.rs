@@ -16,9 +16,10 @@ use std::fs::File;
 use std::io::{self, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-/// Magic bytes; the last one is the format number, raised whenever the payload's layout changes
-/// (formats up to 9 wrote it as an ASCII digit, later ones as the number itself).
-const MAGIC: &[u8; 12] = b"SCRWDEMCKPT\x0b";
+/// Magic bytes; the last one is the format number, raised whenever the payload's layout or
+/// meaning changes (formats up to 9 wrote it as an ASCII digit, later ones as the number itself;
+/// format 12 saves each pair's history seen from its lower id instead of its lower slot).
+const MAGIC: &[u8; 12] = b"SCRWDEMCKPT\x0c";
 /// How many checkpoints are kept.
 pub const KEEP: usize = 2;
 /// Folder of the checkpoints inside a run's output folder.

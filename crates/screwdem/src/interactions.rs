@@ -12,12 +12,21 @@ use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// History of a touching pair, keyed by the ids of its two particles (`a` < `b`).
+/// History of a touching pair, keyed by the ids of its two particles (`a` < `b`) and seen from
+/// `a` (as if `a` were body i), so that it survives any re-ordering of the slots: a pair whose
+/// body i is `b` in the list carries [`ContactHistory::seen_from_other_body`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SavedPair {
     pub a: ParticleId,
     pub b: ParticleId,
     pub history: ContactHistory,
+}
+
+/// A pair's history as listed (seen from body i, whose id is `id_i`) from its saved form (seen
+/// from the lower id), or back: the same change both ways.
+#[inline]
+fn oriented(history: ContactHistory, id_i: ParticleId, id_j: ParticleId) -> ContactHistory {
+    if id_i < id_j { history } else { history.seen_from_other_body() }
 }
 
 /// History of a touching particle–wall feature contact.
@@ -204,13 +213,14 @@ impl PairContacts {
         self.history_with_i(k, i)
     }
 
-    /// Histories of the touching pairs, keyed by ids and sorted by key.
+    /// Histories of the touching pairs, keyed by ids, seen from the lower id ([`SavedPair`]) and
+    /// sorted by key.
     pub fn saved(&self, ids: &[ParticleId]) -> Vec<SavedPair> {
         let mut saved: Vec<SavedPair> = self
             .ends()
             .filter_map(|(k, i, j)| {
-                let history = *self.history_with_i(k, i)?;
                 let (x, y) = (ids[i], ids[j]);
+                let history = oriented(*self.history_with_i(k, i)?, x, y);
                 Some(SavedPair { a: x.min(y), b: x.max(y), history })
             })
             .collect();
@@ -225,8 +235,9 @@ impl PairContacts {
     /// Each candidate finds its history among the saved entries of its lower id: the slots in id
     /// order (`order`, [`IdOrder::of`]`(ids)`) are walked alongside `saved`, giving each slot the range of entries
     /// whose lower id is its own (a few entries, scanned for the other id), instead of a binary
-    /// search over all entries per candidate. The found histories fill the blocks' pools in
-    /// pair order. Buffers are reused from the previous list.
+    /// search over all entries per candidate. A history is turned to be seen from the pair's
+    /// body i ([`SavedPair`]). The found histories fill the blocks' pools in pair order.
+    /// Buffers are reused from the previous list.
     pub fn rebuild(&mut self, pairs: &[(u32, u32)], ids: &[ParticleId], order: &IdOrder, saved: &[SavedPair]) {
         if !pairs.is_sorted_by_key(|p| p.0) {
             let mut sorted = pairs.to_vec();
@@ -242,7 +253,7 @@ impl PairContacts {
             let (x, y) = (ids[i as usize], ids[j as usize]);
             let (low, high) = if x < y { (i, y) } else { (j, x) };
             let (start, end) = ranges[low as usize];
-            saved[start as usize..end as usize].iter().find(|s| s.b == high).map(|s| s.history)
+            saved[start as usize..end as usize].iter().find(|s| s.b == high).map(|s| oriented(s.history, x, y))
         };
         // Each block looks up the histories of its own pairs; the pools are filled in pair
         // order, so the result is the same for any thread count.
@@ -478,9 +489,12 @@ impl WallContacts {
 mod tests {
     use super::*;
 
-    /// A history told apart by its value `x`.
+    /// A history told apart by its value `x`, with a tangential vector that shows which body it
+    /// is seen from.
     fn history(x: f64) -> ContactHistory {
-        ContactHistory { max_overlap: x, ..ContactHistory::default() }
+        let mut h = ContactHistory { max_overlap: x, ..ContactHistory::default() };
+        h.tangential.vector = DVec3::new(x, 1.0, 0.0);
+        h
     }
 
     /// A chain of `n` slots whose ids run backwards (slot s has id n − 1 − s), listed as the
@@ -492,7 +506,8 @@ mod tests {
     }
 
     /// Over several blocks, the carried histories land in the pools of their body i's block,
-    /// each pair finds its own, and saving gives back exactly what was carried.
+    /// each pair finds its own, seen from its body i, and saving gives back exactly what was
+    /// carried.
     #[test]
     fn rebuild_carries_histories_into_the_blocks_pools_and_saves_them_back() {
         let n = 3 * PAIR_BLOCK as u32 + 17;
@@ -511,8 +526,9 @@ mod tests {
         contacts.rebuild(&pairs, &ids, &IdOrder::of(&ids), &saved);
         assert_eq!(contacts.pools.len(), (n as usize).div_ceil(PAIR_BLOCK));
         assert_eq!(contacts.touching_count(), saved.len());
+        // The ids run backwards, so every body i has the higher id: its history is turned.
         for (k, i, j) in contacts.ends() {
-            let expected = (k % 3 == 0).then(|| history((ids[i] + ids[j]) as f64));
+            let expected = (k % 3 == 0).then(|| history((ids[i] + ids[j]) as f64).seen_from_other_body());
             assert_eq!(contacts.history_of(k).copied(), expected, "pair {k} ({i}, {j})");
             assert_eq!(contacts.touching(k), k % 3 == 0);
         }
@@ -525,6 +541,10 @@ mod tests {
         let reversed: Vec<ParticleId> = ids.iter().rev().copied().collect();
         let flipped: Vec<(u32, u32)> = pairs.iter().map(|&(i, j)| (n - 1 - j, n - 1 - i)).collect();
         contacts.rebuild(&flipped, &reversed, &IdOrder::of(&reversed), &saved);
+        for (k, i, j) in contacts.ends() {
+            let carried = saved.iter().find(|s| (s.a, s.b) == (reversed[i], reversed[j])).map(|s| s.history);
+            assert_eq!(contacts.history_of(k).copied(), carried, "pair {k}: body i has the lower id now");
+        }
         assert_eq!(contacts.saved(&reversed), saved);
     }
 

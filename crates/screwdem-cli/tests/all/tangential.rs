@@ -308,3 +308,44 @@ fn a_pair_that_separates_gathers_nothing() {
         assert_eq!(pairs.gather(j).0, -pairs.gather(0).0, "slot {j}: equal and opposite again");
     }
 }
+
+/// A contact's tangential history belongs to the pair, not to its slots: when a re-sort puts
+/// the two pellets in each other's slots, body i becomes the other pellet, and the carried
+/// spring (a force or displacement of body i relative to body j) must change sign with it, or
+/// the friction force on each pellet would reverse at the re-sort. A sheared pair at rest is
+/// saved, its slots swapped, rebuilt and evaluated again: each pellet keeps its force, for
+/// Walton and for the linear history spring.
+#[test]
+fn a_pairs_history_follows_its_pellets_when_their_slots_swap() {
+    let overlap = 1.0e-5;
+    let m_eff = reduced_mass(RADIUS, 2.0e-3);
+    let laws =
+        [("walton", walton_law(K1, 0.5, FRICTION)), ("hooke/history", hooke_history_law(K1, m_eff, 0.5, FRICTION))];
+    for (name, law) in laws {
+        let table = law_table(law);
+        let domain = Domain::default();
+        let (mut p, mut pairs) = touching_pair(overlap);
+        p.velocity[0] = DVec3::new(0.0, 0.0, 1e-3);
+        for _ in 0..20 {
+            pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+        }
+        // At rest, so the next evaluations add no slip and no dashpot force.
+        p.velocity[0] = DVec3::ZERO;
+        pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+        let before = [pairs.gather(0).0, pairs.gather(1).0];
+        assert!(before[0].z < 0.0, "{name}: friction on the sliding pellet opposes its slide: {}", before[0]);
+        let saved = pairs.saved(&p.id);
+        p.permute(&[1, 0]);
+        pairs.rebuild(&[(0, 1)], &p.id, &IdOrder::of(&p.id), &saved);
+        pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
+        let after = [pairs.gather(1).0, pairs.gather(0).0];
+        for (pellet, (b, a)) in before.iter().zip(&after).enumerate() {
+            assert!(
+                (*a - *b).length() <= 1e-12 * b.length(),
+                "{name}: pellet {pellet}: force {b} before the swap, {a} after"
+            );
+        }
+        // Saved again from the swapped slots, the history is the one carried in.
+        assert_eq!(pairs.saved(&p.id), saved, "{name}");
+    }
+}

@@ -20,13 +20,27 @@ pub struct ContactLaw {
     pub tangential: TangentialModel,
 }
 
-/// History carried by one contact from step to step, dropped when the contact ends.
+/// History carried by one contact from step to step, dropped when the contact ends. Of a
+/// particle pair it is seen from body i: the tangential vector is a force or displacement of
+/// body i relative to body j.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ContactHistory {
     /// Largest overlap reached in this contact, α_max (m).
     pub max_overlap: f64,
     /// Tangential model state.
     pub tangential: TangentialHistory,
+}
+
+impl ContactHistory {
+    /// The same contact's history seen from its other body: the tangential vector changes
+    /// sign; α_max, the turning-point ratio (signed along the vector) and the loading flag do
+    /// not.
+    #[must_use]
+    pub fn seen_from_other_body(self) -> Self {
+        let mut h = self;
+        h.tangential.vector = -h.tangential.vector;
+        h
+    }
 }
 
 /// Geometry and kinematics of one contact, as seen from body i.
