@@ -1,13 +1,13 @@
-//! Force kernels: the pairs, in fixed blocks of body i, and every particle–wall entry are
-//! evaluated in parallel, each into its own output slot; particles then gather their slots in a
-//! fixed order, so results are bit-identical whatever the thread count.
+//! Force kernels: the pairs, in blocks of body i evaluated in phases that never write into the
+//! same block at once, sum straight into each particle's pair sum; every particle–wall entry is
+//! evaluated in parallel into its own output slot, which particles then gather. Every sum is
+//! added up in a fixed order, so results are bit-identical whatever the thread count.
 
 use crate::contact::heat::HeatModel;
 use crate::contact::{ContactPoint, LawTable};
 use crate::domain::Domain;
 use crate::interactions::{
-    ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PAIR_BLOCK, PairContacts, PairOutput, PairSum, WallContacts,
-    WallOutput, across_blocks, block_pairs,
+    ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PairContacts, PairSum, WallContacts, WallOutput, pair_phases,
 };
 use crate::particles::Particles;
 use crate::walls::{Wall, WallPose};
@@ -55,13 +55,34 @@ fn reduced_mass(i: &Body, j: &Body) -> f64 {
     }
 }
 
-/// Evaluates all candidate pairs, updating their histories. The blocks of [`PAIR_BLOCK`]
-/// particles (as body i) are evaluated in parallel, each in pair order. Within a block, body
-/// i's share and, when body j is in the same block, body j's share are summed into
-/// `pairs.block_sums` (a particle's share as body j comes from lower slots, so it is complete
-/// before its own pairs are evaluated, and added first); a pair across blocks leaves body j's
-/// share in `pairs.output` for j's gather (zeroed when it stops touching). A pair that starts
-/// to touch opens a history in its block's [`ContactPool`], empty; one that stops closes it.
+/// One pair's result: the force on body i (on j it is the opposite), the opposite of the torque
+/// on body j, and the heat flow into i (j receives the opposite).
+struct PairShare {
+    /// Force on i (N).
+    force: DVec3,
+    /// −τ_j, the opposite of the torque on j about its centre (N·m).
+    minus_torque_j: DVec3,
+    /// Heat flow into i (W).
+    heat: f64,
+}
+
+/// One block's part of a phase of the pair evaluation: its slots as body i, their pairs'
+/// contacts and pool, and the sums it writes into (its own slots', and those of the next block
+/// around the ring, which start at slot `next_start`).
+struct BlockJob<'a> {
+    start: usize,
+    pool: &'a mut ContactPool,
+    contacts: &'a mut [u32],
+    sums: &'a mut [PairSum],
+    next: Option<(usize, &'a mut [PairSum])>,
+}
+
+/// Evaluates all candidate pairs, updating their histories, and writes both bodies' shares
+/// straight into `pairs.sums`. The blocks of [`PairContacts`] are evaluated in the phases of
+/// [`pair_phases`], the blocks of one phase in parallel, each in pair order; each block writes
+/// into its own slots' sums and the next block's, so every particle's sum is added up in one
+/// order for any thread count: by phase, then in pair order. A pair that starts to touch opens
+/// a history in its block's [`ContactPool`], empty; one that stops closes it.
 ///
 /// Overlap α = R_i + R_j − |d|, normal n = d/|d| with d the minimum-image x_i − x_j. The contact
 /// point lies at mid-overlap, at lever arms l_i = R_i − α/2 and l_j = R_j − α/2 (l_i + l_j = |d|,
@@ -77,65 +98,90 @@ pub fn pair_forces(
     dt: f64,
     heat: Option<&HeatModel>,
 ) {
-    let PairContacts { j, first, contact, pools, output, across_first, block_sums, .. } = pairs;
-    let n = block_sums.len();
-    debug_assert_eq!(pools.len(), n.div_ceil(PAIR_BLOCK), "one pool per block, as built by the rebuild");
-    // Blocks of particles with the contiguous ranges of their pairs.
-    let mut blocks = Vec::with_capacity(pools.len());
-    let (mut contacts, mut out, mut sums) = (&mut contact[..], &mut output[..], &mut block_sums[..]);
-    for (b, pool) in pools.iter_mut().enumerate() {
-        let (start, end) = (b * PAIR_BLOCK, ((b + 1) * PAIR_BLOCK).min(n));
-        let len = block_pairs(first, b).len();
-        let (c, c_rest) = std::mem::take(&mut contacts).split_at_mut(len);
-        let (o, o_rest) = std::mem::take(&mut out).split_at_mut((across_first[b + 1] - across_first[b]) as usize);
-        let (s, s_rest) = std::mem::take(&mut sums).split_at_mut(end - start);
-        (contacts, out, sums) = (c_rest, o_rest, s_rest);
-        blocks.push((start, pool, c, o, s));
+    let PairContacts { j, first, contact, block_start, pools, sums } = pairs;
+    let count = pools.len();
+    debug_assert_eq!(block_start.len(), count + 1, "one pool per block, as built by the rebuild");
+    sums.par_chunks_mut(4096).for_each(|chunk| chunk.fill(PairSum::default()));
+    // Each block's contacts and sums, taken by the jobs of its phase.
+    let mut own: Vec<Option<(&mut ContactPool, &mut [u32])>> = Vec::with_capacity(count);
+    let mut block_sums: Vec<&mut [PairSum]> = Vec::with_capacity(count);
+    let (mut contacts, mut rest) = (&mut contact[..], &mut sums[..]);
+    for (pool, w) in pools.iter_mut().zip(block_start.windows(2)) {
+        let (start, end) = (w[0] as usize, w[1] as usize);
+        let (c, c_rest) = std::mem::take(&mut contacts).split_at_mut((first[end] - first[start]) as usize);
+        let (s, s_rest) = std::mem::take(&mut rest).split_at_mut(end - start);
+        (contacts, rest) = (c_rest, s_rest);
+        own.push(Some((pool, c)));
+        block_sums.push(s);
     }
-    let (j, first) = (&j[..], &first[..]);
-    blocks.into_par_iter().for_each(|(start, pool, contacts, out, sums)| {
-        let k0 = first[start] as usize;
-        let end = start + sums.len();
-        sums.fill(PairSum::default());
-        // This block's next pair across blocks, as an index into `out`.
-        let mut across = 0;
-        for a in start..end {
-            let body_i = Body::of(p, a);
-            let mut own = PairSum::default();
-            let pairs = first[a] as usize..first[a + 1] as usize;
-            for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
-                let b = b as usize;
-                let pair_across = across_blocks(a, b);
-                let was_touching = contacts[local] != NOT_TOUCHING;
-                let evaluated = evaluate_pair(&body_i, p, b, laws, domain, dt, heat, pool, &mut contacts[local]);
-                if let Some((o, torque_i)) = evaluated {
-                    own.force += o.force;
-                    own.torque += torque_i;
-                    own.heat += o.heat;
-                    if pair_across {
-                        out[across] = o;
-                    } else {
-                        let sum_j = &mut sums[b - start];
-                        sum_j.force -= o.force;
-                        sum_j.torque -= o.minus_torque_j;
-                        sum_j.heat -= o.heat;
-                    }
-                } else if was_touching && pair_across {
-                    out[across] = PairOutput::default();
-                }
-                across += usize::from(pair_across);
-            }
-            let sum = &mut sums[a - start];
-            sum.force += own.force;
-            sum.torque += own.torque;
-            sum.heat += own.heat;
+    let (j, first, block_start) = (&j[..], &first[..], &block_start[..]);
+    for phase in pair_phases(count) {
+        // Every block of a phase takes its own sums and the next block's: the phases are built
+        // so that none is taken twice.
+        let mut taken: Vec<Option<&mut [PairSum]>> = block_sums.iter_mut().map(|s| Some(&mut **s)).collect();
+        let jobs: Vec<BlockJob> = phase
+            .iter()
+            .map(|&b| {
+                let (pool, contacts) = own[b].take().expect("each block is in one phase");
+                let sums = taken[b].take().expect("a block's sums are taken once per phase");
+                let next = (count > 1).then(|| {
+                    let n = (b + 1) % count;
+                    (block_start[n] as usize, taken[n].take().expect("a block's sums are taken once per phase"))
+                });
+                BlockJob { start: block_start[b] as usize, pool, contacts, sums, next }
+            })
+            .collect();
+        jobs.into_par_iter().for_each(|job| evaluate_block(job, p, j, first, laws, domain, dt, heat));
+    }
+}
+
+/// The pairs of one block ([`pair_forces`]), in pair order.
+#[allow(clippy::too_many_arguments)]
+fn evaluate_block(
+    job: BlockJob,
+    p: &Particles,
+    j: &[u32],
+    first: &[u32],
+    laws: &LawTable,
+    domain: &Domain,
+    dt: f64,
+    heat: Option<&HeatModel>,
+) {
+    let BlockJob { start, pool, contacts, sums, mut next } = job;
+    let end = start + sums.len();
+    let k0 = first[start] as usize;
+    for a in start..end {
+        let body_i = Body::of(p, a);
+        let mut own = PairSum::default();
+        let pairs = first[a] as usize..first[a + 1] as usize;
+        for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
+            let b = b as usize;
+            let Some((o, torque_i)) = evaluate_pair(&body_i, p, b, laws, domain, dt, heat, pool, &mut contacts[local])
+            else {
+                continue;
+            };
+            own.force += o.force;
+            own.torque += torque_i;
+            own.heat += o.heat;
+            let sum_j = match (b >= start && b < end, next.as_mut()) {
+                (true, _) => &mut sums[b - start],
+                (false, Some((next_start, next_sums))) => &mut next_sums[b - *next_start],
+                (false, None) => unreachable!("with one block every partner is in it"),
+            };
+            sum_j.force -= o.force;
+            sum_j.torque -= o.minus_torque_j;
+            sum_j.heat -= o.heat;
         }
-    });
+        let sum = &mut sums[a - start];
+        sum.force += own.force;
+        sum.torque += own.torque;
+        sum.heat += own.heat;
+    }
 }
 
 /// One candidate pair (body i, and slot `b` = j) whose history in `pool` is `contact`
 /// ([`NOT_TOUCHING`] if none): `None` when it does not touch (its history is then closed), else
-/// body j's output and the torque on i.
+/// body j's share and the torque on i.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn evaluate_pair(
@@ -148,7 +194,7 @@ fn evaluate_pair(
     heat: Option<&HeatModel>,
     pool: &mut ContactPool,
     contact: &mut u32,
-) -> Option<(PairOutput, DVec3)> {
+) -> Option<(PairShare, DVec3)> {
     let d = domain.minimum_image(i.position - p.position[b]);
     let radius_sum = i.radius + p.radius[b];
     let dist_sq = d.length_squared();
@@ -184,7 +230,7 @@ fn evaluate_pair(
         let radius = h.pair_radius(i.radius, j.radius, dist);
         h.pair_conductance(i.material, j.material, radius) * (p.temperature[b] - p.temperature[i.slot])
     });
-    Some((PairOutput { force: f.total(n), minus_torque_j: lever_j * n_cross_ft, heat }, -lever_i * n_cross_ft))
+    Some((PairShare { force: f.total(n), minus_torque_j: lever_j * n_cross_ft, heat }, -lever_i * n_cross_ft))
 }
 
 /// Evaluates all particle–wall entries into `contacts.output`, updating feature histories.

@@ -38,23 +38,7 @@ pub struct SavedWallContact {
     pub history: ContactHistory,
 }
 
-/// Per-step output of one pair, kept for body j's gather: the force on i (on j it is the
-/// opposite), the opposite of the torque on j, and the heat flow into i (j receives the
-/// opposite). Body j subtracts every field, so a zero output (a pair not touching) leaves its
-/// sums exactly as they were, −0.0 included. Body i's share is summed while the pairs are
-/// evaluated ([`PairContacts::block_sums`]), and so is body j's when j is in the same block as
-/// i; only pairs across blocks keep their output.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PairOutput {
-    /// Force on i (N).
-    pub force: DVec3,
-    /// −τ_j, the opposite of the torque on j about its centre (N·m).
-    pub minus_torque_j: DVec3,
-    /// Heat flow into i (W).
-    pub heat: f64,
-}
-
-/// What one particle receives from the pairs of its own block (see [`PairContacts::block_sums`]).
+/// What one particle receives from the pairs at one evaluation (see [`PairContacts::sums`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PairSum {
     /// Force (N).
@@ -65,28 +49,60 @@ pub struct PairSum {
     pub heat: f64,
 }
 
-/// Particles per block of the pair evaluation (as body i): a fixed size, so the blocks, their
-/// contact pools and every sum are the same whatever the thread count.
-pub const PAIR_BLOCK: usize = 256;
+/// Fewest particles per block of the pair evaluation (as body i) when the pairs reach no
+/// farther around the ring of slots; a block is longer when they do ([`PairContacts`]). Blocks
+/// depend only on the pair list, so the blocks, their contact pools and every sum are the same
+/// whatever the thread count.
+pub const MIN_PAIR_BLOCK: usize = 256;
 
-/// The pairs of block `block` (slots `block·PAIR_BLOCK..` as body i) in a list whose pairs of
-/// slot s are `first[s]..first[s + 1]`.
-pub fn block_pairs(first: &[u32], block: usize) -> std::ops::Range<usize> {
-    let n = first.len() - 1;
-    first[block * PAIR_BLOCK] as usize..first[((block + 1) * PAIR_BLOCK).min(n)] as usize
+/// The body i (owner) and body j (partner) of the pair of slots `a` and `b` among `n`: the
+/// slot from which the other lies fewer slots ahead around the ring of slots (the lower slot on
+/// a tie). A pair across a periodic face whose slots sit at the two ends of the list is owned
+/// by the higher slot, its partner a few slots past the ring's end.
+#[inline]
+fn owner_and_partner(a: u32, b: u32, n: u32) -> (u32, u32) {
+    let (low, high) = if a < b { (a, b) } else { (b, a) };
+    if high - low <= n - (high - low) { (low, high) } else { (high, low) }
 }
 
-/// Whether the pair of slots i and j has its bodies in different blocks of [`PAIR_BLOCK`]; such
-/// a pair keeps body j's share in [`PairContacts::output`] for j's gather.
+/// Slots from `owner` forward around the ring of `n` slots to `partner`.
 #[inline]
-pub fn across_blocks(i: usize, j: usize) -> bool {
-    i / PAIR_BLOCK != j / PAIR_BLOCK
+fn ring_distance(owner: u32, partner: u32, n: u32) -> u32 {
+    if partner >= owner { partner - owner } else { partner + n - owner }
+}
+
+/// The block starts for `n` slots whose pairs reach at most `reach` slots ahead: as many blocks
+/// as fit with at least `max(reach, MIN_PAIR_BLOCK)` slots each (one at least), of near-equal
+/// lengths. `starts` gets one entry per block and one more (`n`).
+fn block_starts(starts: &mut Vec<u32>, n: usize, reach: usize) {
+    let count = (n / reach.max(MIN_PAIR_BLOCK)).max(1);
+    starts.clear();
+    starts.extend((0..=count).map(|b| (b as u64 * n as u64 / count as u64) as u32));
+}
+
+/// The phases of the pair evaluation over `count` blocks: the blocks of one phase run in
+/// parallel, and each writes only into itself and the next block around the ring, so no two
+/// blocks of a phase write into the same block. Even blocks, then odd ones; with an odd count
+/// (three or more) the last block, whose next is block 0, gets a third phase of its own.
+pub fn pair_phases(count: usize) -> Vec<Vec<usize>> {
+    if count == 1 {
+        return vec![vec![0]];
+    }
+    let last_alone = !count.is_multiple_of(2);
+    let mut phases: Vec<Vec<usize>> = vec![
+        (0..count).step_by(2).filter(|&b| !(last_alone && b == count - 1)).collect(),
+        (1..count).step_by(2).collect(),
+    ];
+    if last_alone {
+        phases.push(vec![count - 1]);
+    }
+    phases
 }
 
 /// Marks a candidate pair that does not touch (it has no history in its block's pool).
 pub const NOT_TOUCHING: u32 = u32::MAX;
 
-/// The histories of the touching pairs of one block of [`PAIR_BLOCK`] particles (as body i).
+/// The histories of the touching pairs of one block of particles (as body i).
 /// A contact that ends frees its entry, and the next contact to start in the block takes it,
 /// so the pool holds about as many histories as the block has touching pairs (48 bytes each),
 /// not one per candidate. Only the block's own sequential evaluation opens and closes entries,
@@ -154,35 +170,32 @@ impl ContactPool {
     }
 }
 
-/// Candidate pairs of the neighbour list with their contacts, sorted by body i (a half list:
-/// i < j by slot), so the pairs of slot s as body i are the contiguous range
-/// `first[s]..first[s + 1]`. Per candidate the list keeps 8 bytes (`j`, `contact`), and 60 more
-/// for a pair across blocks (`output`, `j_refs`); histories are kept only for touching pairs, in
-/// per-block [`ContactPool`]s.
+/// Candidate pairs of the neighbour list with their contacts, sorted by body i, so the pairs of
+/// slot s as body i are the contiguous range `first[s]..first[s + 1]`. Each pair is listed once
+/// (a half list), owned by the slot from which the other lies fewer slots ahead around the ring
+/// of slots ([`owner_and_partner`]): body j is body i's slot plus at most `reach` slots, modulo
+/// the particle count.
+///
+/// The slots are cut into blocks at least `reach` (and [`MIN_PAIR_BLOCK`]) long, so each pair's
+/// body j lies in body i's block or the next one around the ring. The pair kernel evaluates the
+/// blocks in phases ([`pair_phases`]), the blocks of a phase in parallel, each writing both
+/// bodies' shares straight into `sums` of its own block and the next: no two blocks of a phase
+/// write into one block, and every particle's sum is added up in one fixed order (by phase,
+/// then pair order) whatever the thread count. Per candidate the list keeps 8 bytes (`j`,
+/// `contact`); histories are kept only for touching pairs, in per-block [`ContactPool`]s.
 #[derive(Clone, Debug, Default)]
 pub struct PairContacts {
     pub j: Vec<u32>,
     pub first: Vec<u32>,
-    /// Per pair, the index of its history in the pool of its block (block = slot i /
-    /// [`PAIR_BLOCK`]), or [`NOT_TOUCHING`].
+    /// Per pair, the index of its history in the pool of body i's block, or [`NOT_TOUCHING`].
     pub contact: Vec<u32>,
-    /// Per block of [`PAIR_BLOCK`] particles (as body i), the histories of its touching pairs.
+    /// Block b is slots `block_start[b]..block_start[b + 1]` (one more entry: the particle
+    /// count).
+    pub block_start: Vec<u32>,
+    /// Per block (as body i), the histories of its touching pairs.
     pub pools: Vec<ContactPool>,
-    /// Per pair across blocks (body j in a later block than body i), in pair order, body j's
-    /// share of the last evaluation; zero for a pair not touching. Those of block b are
-    /// `output[across_first[b]..across_first[b + 1]]`.
-    pub output: Vec<PairOutput>,
-    /// Per block, the index in `output` of its first pair across blocks (one more entry: the
-    /// total).
-    pub across_first: Vec<u32>,
-    /// Per particle slot, what it received at the last evaluation from the pairs of its own
-    /// block: as body j of the pairs whose body i is in the block (in pair order), then as
-    /// body i (in pair order).
-    pub block_sums: Vec<PairSum>,
-    /// Gather table of body j for the pairs across blocks: the indices into `output` of those
-    /// in which slot s is body j are `j_refs[j_offsets[s]..j_offsets[s + 1]]`, in pair order.
-    pub j_offsets: Vec<u32>,
-    pub j_refs: Vec<u32>,
+    /// Per particle slot, what it received from all its pairs at the last evaluation.
+    pub sums: Vec<PairSum>,
 }
 
 impl PairContacts {
@@ -192,6 +205,22 @@ impl PairContacts {
             .windows(2)
             .enumerate()
             .flat_map(move |(i, w)| (w[0] as usize..w[1] as usize).map(move |k| (k, i, self.j[k] as usize)))
+    }
+
+    /// Number of blocks of the pair evaluation.
+    pub fn block_count(&self) -> usize {
+        self.pools.len()
+    }
+
+    /// The block that holds slot `s`.
+    pub fn block_of(&self, s: usize) -> usize {
+        self.block_start.partition_point(|&start| start as usize <= s) - 1
+    }
+
+    /// The pairs of block `b` (its slots as body i).
+    pub fn block_pairs(&self, b: usize) -> std::ops::Range<usize> {
+        let (start, end) = (self.block_start[b] as usize, self.block_start[b + 1] as usize);
+        self.first[start] as usize..self.first[end] as usize
     }
 
     /// Whether pair `k` touched at the last evaluation.
@@ -204,7 +233,7 @@ impl PairContacts {
     #[inline]
     fn history_with_i(&self, k: usize, i: usize) -> Option<&ContactHistory> {
         let c = self.contact[k];
-        (c != NOT_TOUCHING).then(|| self.pools[i / PAIR_BLOCK].get(c))
+        (c != NOT_TOUCHING).then(|| self.pools[self.block_of(i)].get(c))
     }
 
     /// The history of pair `k`, if it touched at the last evaluation.
@@ -230,7 +259,9 @@ impl PairContacts {
     }
 
     /// Replaces the candidate list, carrying over the histories in `saved` (sorted by key).
-    /// `pairs` are (slot i, slot j) with i < j; they are put in order of i if they are not.
+    /// `pairs` are distinct pairs of distinct slots, in any order and either way round; each is
+    /// listed from its owner ([`owner_and_partner`]), the pairs of one owner in the order of
+    /// `pairs`, and the blocks are cut to the farthest reach.
     ///
     /// Each candidate finds its history among the saved entries of its lower id: the slots in id
     /// order (`order`, [`IdOrder::of`]`(ids)`) are walked alongside `saved`, giving each slot the range of entries
@@ -239,60 +270,55 @@ impl PairContacts {
     /// body i ([`SavedPair`]). The found histories fill the blocks' pools in pair order.
     /// Buffers are reused from the previous list.
     pub fn rebuild(&mut self, pairs: &[(u32, u32)], ids: &[ParticleId], order: &IdOrder, saved: &[SavedPair]) {
-        if !pairs.is_sorted_by_key(|p| p.0) {
-            let mut sorted = pairs.to_vec();
-            sorted.sort_by_key(|p| p.0);
-            return self.rebuild(&sorted, ids, order, saved);
-        }
         let n = ids.len();
+        let ring = n as u32;
         let ranges = saved_ranges(ids, order, saved, |s| s.a);
+        // Counting sort of the pairs by owner, in the order given.
+        counting_offsets(&mut self.first, n, pairs.iter().map(|&(a, b)| owner_and_partner(a, b, ring).0));
         self.j.clear();
-        self.j.extend(pairs.iter().map(|p| p.1));
-        counting_offsets(&mut self.first, n, pairs.iter().map(|p| p.0));
-        let history_of = |&(i, j): &(u32, u32)| {
-            let (x, y) = (ids[i as usize], ids[j as usize]);
-            let (low, high) = if x < y { (i, y) } else { (j, x) };
+        self.j.resize(pairs.len(), 0);
+        let mut fill = self.first[..n].to_vec();
+        let mut reach = 0;
+        for &(a, b) in pairs {
+            let (owner, partner) = owner_and_partner(a, b, ring);
+            self.j[fill[owner as usize] as usize] = partner;
+            fill[owner as usize] += 1;
+            reach = reach.max(ring_distance(owner, partner, ring));
+        }
+        drop(fill);
+        block_starts(&mut self.block_start, n, reach as usize);
+        let history_of = |i: usize, j: u32| {
+            let (x, y) = (ids[i], ids[j as usize]);
+            let (low, high) = if x < y { (i as u32, y) } else { (j, x) };
             let (start, end) = ranges[low as usize];
             saved[start as usize..end as usize].iter().find(|s| s.b == high).map(|s| oriented(s.history, x, y))
         };
         // Each block looks up the histories of its own pairs; the pools are filled in pair
         // order, so the result is the same for any thread count.
-        self.pools.resize_with(n.div_ceil(PAIR_BLOCK), ContactPool::default);
+        let count = self.block_start.len() - 1;
+        self.pools.truncate(count);
+        self.pools.resize_with(count, ContactPool::default);
         self.contact.clear();
         self.contact.resize(pairs.len(), NOT_TOUCHING);
-        let first = &self.first;
+        let (first, j) = (&self.first, &self.j);
         let mut rest = &mut self.contact[..];
-        let mut blocks = Vec::with_capacity(self.pools.len());
-        for (b, pool) in self.pools.iter_mut().enumerate() {
-            let range = block_pairs(first, b);
-            let (contact, tail) = std::mem::take(&mut rest).split_at_mut(range.len());
+        let mut blocks = Vec::with_capacity(count);
+        for (pool, w) in self.pools.iter_mut().zip(self.block_start.windows(2)) {
+            let slots = w[0] as usize..w[1] as usize;
+            let (contact, tail) =
+                std::mem::take(&mut rest).split_at_mut((first[slots.end] - first[slots.start]) as usize);
             rest = tail;
-            blocks.push((pool, contact, &pairs[range]));
+            blocks.push((pool, contact, slots));
         }
-        blocks.into_par_iter().for_each(|(pool, contact, pairs)| pool.refill(contact, pairs.iter().map(history_of)));
-        self.block_sums.clear();
-        self.block_sums.resize(n, PairSum::default());
-        // The pairs across blocks, numbered in pair order, and counted per block.
-        let across = |&(i, j): &(u32, u32)| across_blocks(i as usize, j as usize);
-        counting_offsets(
-            &mut self.across_first,
-            self.pools.len(),
-            pairs.iter().filter(|p| across(p)).map(|p| p.0 / PAIR_BLOCK as u32),
-        );
-        self.output.clear();
-        self.output.resize(self.across_first[self.pools.len()] as usize, PairOutput::default());
-        // Counting sort of the pairs across blocks by body j, in pair order.
-        counting_offsets(&mut self.j_offsets, n, pairs.iter().filter(|p| across(p)).map(|p| p.1));
-        let mut fill = self.j_offsets[..n].to_vec();
-        self.j_refs.resize(self.j_offsets[n] as usize, 0);
-        for (c, &(_, j)) in pairs.iter().filter(|p| across(p)).enumerate() {
-            self.j_refs[fill[j as usize] as usize] = c as u32;
-            fill[j as usize] += 1;
-        }
+        blocks.into_par_iter().for_each(|(pool, contact, slots)| {
+            let carried =
+                slots.flat_map(|i| (first[i] as usize..first[i + 1] as usize).map(move |k| history_of(i, j[k])));
+            pool.refill(contact, carried);
+        });
+        self.sums.clear();
+        self.sums.resize(n, PairSum::default());
         release_spare(&mut self.j);
         release_spare(&mut self.contact);
-        release_spare(&mut self.output);
-        release_spare(&mut self.j_refs);
     }
 
     /// Number of pairs touching now.
@@ -300,22 +326,12 @@ impl PairContacts {
         self.pools.iter().map(ContactPool::live).sum()
     }
 
-    /// Sum of the pair forces, torques and heat flows acting on particle slot `s`, in a fixed
-    /// order: its pairs across blocks as body j in pair order (those not touching give zero),
-    /// then its block's sum.
+    /// Sum of the pair forces, torques and heat flows acting on particle slot `s` at the last
+    /// evaluation.
     #[inline]
     pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
-        let mut f = DVec3::ZERO;
-        let mut t = DVec3::ZERO;
-        let mut q = 0.0;
-        for &c in &self.j_refs[self.j_offsets[s] as usize..self.j_offsets[s + 1] as usize] {
-            let out = &self.output[c as usize];
-            f -= out.force;
-            t -= out.minus_torque_j;
-            q -= out.heat;
-        }
-        let own = &self.block_sums[s];
-        (f + own.force, t + own.torque, q + own.heat)
+        let sum = &self.sums[s];
+        (sum.force, sum.torque, sum.heat)
     }
 }
 
@@ -498,10 +514,13 @@ mod tests {
     }
 
     /// A chain of `n` slots whose ids run backwards (slot s has id n − 1 − s), listed as the
-    /// pairs (s, s + 1) and (s, s + 2).
+    /// pairs (s, s + 1) and (s, s + 2), and closed into a ring by the pair (0, n − 1), which
+    /// slot n − 1 owns.
     fn chain(n: u32) -> (Vec<ParticleId>, Vec<(u32, u32)>) {
         let ids = (0..n).map(|s| ParticleId::from(n - 1 - s)).collect();
-        let pairs = (0..n).flat_map(|s| [(s, s + 1), (s, s + 2)]).filter(|&(_, j)| j < n).collect();
+        let mut pairs: Vec<(u32, u32)> =
+            (0..n).flat_map(|s| [(s, s + 1), (s, s + 2)]).filter(|&(_, j)| j < n).collect();
+        pairs.push((0, n - 1));
         (ids, pairs)
     }
 
@@ -510,12 +529,13 @@ mod tests {
     /// carried.
     #[test]
     fn rebuild_carries_histories_into_the_blocks_pools_and_saves_them_back() {
-        let n = 3 * PAIR_BLOCK as u32 + 17;
+        let n = 3 * MIN_PAIR_BLOCK as u32 + 17;
         let (ids, pairs) = chain(n);
         // Every third pair touches; its history holds the sum of its ids.
+        let touches = |i: usize, j: usize| (i + j).is_multiple_of(3);
         let mut saved: Vec<SavedPair> = pairs
             .iter()
-            .step_by(3)
+            .filter(|&&(i, j)| touches(i as usize, j as usize))
             .map(|&(i, j)| {
                 let (x, y) = (ids[i as usize], ids[j as usize]);
                 SavedPair { a: x.min(y), b: x.max(y), history: history((x + y) as f64) }
@@ -524,28 +544,80 @@ mod tests {
         saved.sort_by_key(|s| (s.a, s.b));
         let mut contacts = PairContacts::default();
         contacts.rebuild(&pairs, &ids, &IdOrder::of(&ids), &saved);
-        assert_eq!(contacts.pools.len(), (n as usize).div_ceil(PAIR_BLOCK));
+        assert_eq!(contacts.block_count(), 3, "the pairs reach 2 slots: blocks of at least {MIN_PAIR_BLOCK}");
         assert_eq!(contacts.touching_count(), saved.len());
-        // The ids run backwards, so every body i has the higher id: its history is turned.
+        assert!(contacts.ends().any(|(_, i, j)| (i, j) == (n as usize - 1, 0)), "the ring's pair is owned by n − 1");
         for (k, i, j) in contacts.ends() {
-            let expected = (k % 3 == 0).then(|| history((ids[i] + ids[j]) as f64).seen_from_other_body());
+            let expected = touches(i, j).then(|| oriented(history((ids[i] + ids[j]) as f64), ids[i], ids[j]));
             assert_eq!(contacts.history_of(k).copied(), expected, "pair {k} ({i}, {j})");
-            assert_eq!(contacts.touching(k), k % 3 == 0);
+            assert_eq!(contacts.touching(k), touches(i, j));
         }
         for (b, pool) in contacts.pools.iter().enumerate() {
-            let in_block = contacts.ends().filter(|&(k, i, _)| i / PAIR_BLOCK == b && k % 3 == 0).count();
+            let in_block = contacts.ends().filter(|&(_, i, j)| contacts.block_of(i) == b && touches(i, j)).count();
             assert_eq!(pool.live(), in_block, "block {b}");
         }
         assert_eq!(contacts.saved(&ids), saved);
-        // A second rebuild from the saved list (the slots reversed) keeps every history.
+        // A second rebuild from the saved list (the slots reversed, each pair given the other
+        // way round) keeps every history.
         let reversed: Vec<ParticleId> = ids.iter().rev().copied().collect();
-        let flipped: Vec<(u32, u32)> = pairs.iter().map(|&(i, j)| (n - 1 - j, n - 1 - i)).collect();
+        let flipped: Vec<(u32, u32)> = pairs.iter().map(|&(i, j)| (n - 1 - i, n - 1 - j)).collect();
         contacts.rebuild(&flipped, &reversed, &IdOrder::of(&reversed), &saved);
         for (k, i, j) in contacts.ends() {
-            let carried = saved.iter().find(|s| (s.a, s.b) == (reversed[i], reversed[j])).map(|s| s.history);
-            assert_eq!(contacts.history_of(k).copied(), carried, "pair {k}: body i has the lower id now");
+            let (x, y) = (reversed[i], reversed[j]);
+            let carried = saved.iter().find(|s| (s.a, s.b) == (x.min(y), x.max(y))).map(|s| oriented(s.history, x, y));
+            assert_eq!(contacts.history_of(k).copied(), carried, "pair {k}");
         }
         assert_eq!(contacts.saved(&reversed), saved);
+    }
+
+    /// Every pair's body j lies in body i's block or the next one around the ring, within half
+    /// the ring of body i, and every block is at least as long as the farthest reach: for the
+    /// chain and for pairs that reach far (a tenth of the slots, across the ring's end too).
+    #[test]
+    fn every_partner_lies_in_its_owners_block_or_the_next() {
+        let n = 5000u32;
+        let (ids, chain_pairs) = chain(n);
+        let far: Vec<(u32, u32)> = (0..n).map(|s| (s, (s + 7 * s % 500) % n)).filter(|&(a, b)| a != b).collect();
+        let mut far = far;
+        far.sort_unstable_by_key(|&(a, b)| (a.min(b), a.max(b)));
+        far.dedup_by_key(|&mut (a, b)| (a.min(b), a.max(b)));
+        for (name, pairs) in [("chain", chain_pairs), ("far", far)] {
+            let mut contacts = PairContacts::default();
+            contacts.rebuild(&pairs, &ids, &IdOrder::of(&ids), &[]);
+            let count = contacts.block_count();
+            let reach = contacts.ends().map(|(_, i, j)| (j + n as usize - i) % n as usize).max().unwrap();
+            assert!(reach <= n as usize / 2, "{name}: reach {reach}");
+            assert!(count > 1, "{name}: {count} block(s)");
+            for b in 0..count {
+                let len = (contacts.block_start[b + 1] - contacts.block_start[b]) as usize;
+                assert!(len >= reach.max(MIN_PAIR_BLOCK), "{name}: block {b} of {len} slots, reach {reach}");
+            }
+            assert_eq!(contacts.ends().count(), pairs.len(), "{name}: each pair listed once");
+            for (k, i, j) in contacts.ends() {
+                let (bi, bj) = (contacts.block_of(i), contacts.block_of(j));
+                assert!(bj == bi || bj == (bi + 1) % count, "{name}: pair {k} ({i}, {j}) in blocks {bi}, {bj}");
+                assert!(contacts.block_pairs(bi).contains(&k));
+            }
+        }
+    }
+
+    /// The phases take every block once, and the blocks of one phase write into disjoint pairs
+    /// of blocks (their own and the next around the ring).
+    #[test]
+    fn phases_never_write_into_one_block_twice() {
+        for count in 1..12 {
+            let phases = pair_phases(count);
+            let mut all: Vec<usize> = phases.concat();
+            all.sort_unstable();
+            assert_eq!(all, (0..count).collect::<Vec<_>>(), "{count} blocks");
+            for phase in &phases {
+                let mut written: Vec<usize> = phase.iter().flat_map(|&b| [b, (b + 1) % count]).collect();
+                written.sort_unstable();
+                written.dedup();
+                let expected = if count == 1 { 1 } else { 2 * phase.len() };
+                assert_eq!(written.len(), expected, "{count} blocks, phase {phase:?}");
+            }
+        }
     }
 
     /// A freed entry is taken by the next contact that opens, reset; the pool does not grow.
@@ -562,40 +634,5 @@ mod tests {
         assert_eq!(*pool.get(c), ContactHistory::default());
         assert_eq!(*pool.get(b), history(2.0));
         assert_eq!((pool.live(), pool.histories.len()), (2, 2));
-    }
-
-    /// Body j gathers exactly the outputs of its pairs across blocks, in pair order, then its
-    /// block's sum; the pairs within a block are left to the block's sum. A rebuild leaves every
-    /// output zero.
-    #[test]
-    fn gather_reads_body_js_pairs_across_blocks() {
-        let n = 2 * PAIR_BLOCK as u32 + 5;
-        let (ids, pairs) = chain(n);
-        let mut contacts = PairContacts::default();
-        contacts.rebuild(&pairs, &ids, &IdOrder::of(&ids), &[]);
-        let across = |i: usize, j: usize| i / PAIR_BLOCK != j / PAIR_BLOCK;
-        assert_eq!(contacts.j_refs.len(), contacts.ends().filter(|&(_, i, j)| across(i, j)).count());
-        assert_eq!(contacts.j_refs.len(), 2 + 1 + 2 + 1, "(s, s + 1) and (s, s + 2) across two boundaries");
-        assert_eq!(contacts.across_first, [0, 3, 6, 6]);
-        assert!((0..n as usize).all(|s| contacts.gather(s) == (DVec3::ZERO, DVec3::ZERO, 0.0)));
-        // Give every pair across blocks whose body j is odd a force (k, 0, 0) on body i, and
-        // each slot a block sum of (0, s, 0).
-        let across_pairs: Vec<(usize, usize, usize)> = contacts.ends().filter(|&(_, i, j)| across(i, j)).collect();
-        for (c, &(k, _, j)) in across_pairs.iter().enumerate() {
-            if j % 2 == 1 {
-                contacts.output[c].force = DVec3::new(k as f64, 0.0, 0.0);
-            }
-        }
-        for (s, sum) in contacts.block_sums.iter_mut().enumerate() {
-            sum.force = DVec3::new(0.0, s as f64, 0.0);
-        }
-        for s in 0..n as usize {
-            let expected: f64 = contacts
-                .ends()
-                .filter(|&(_, i, j)| j == s && j % 2 == 1 && across(i, j))
-                .map(|(k, _, _)| -(k as f64))
-                .sum();
-            assert_eq!(contacts.gather(s).0, DVec3::new(expected, s as f64, 0.0), "slot {s}");
-        }
     }
 }

@@ -2,6 +2,7 @@
 //! conservation laws and brute-force oracles, and the command line end to end.
 
 mod bad_input;
+mod blocks;
 mod chute;
 mod cli;
 mod common;

@@ -6,7 +6,7 @@ use screwdem::DVec3;
 use screwdem::contact::{TangentialHistory, TangentialInput, TangentialModel};
 use screwdem::domain::Domain;
 use screwdem::forces::pair_forces;
-use screwdem::interactions::{IdOrder, PAIR_BLOCK, PairContacts};
+use screwdem::interactions::{IdOrder, PairContacts};
 use screwdem::particles::Particles;
 use std::f64::consts::PI;
 
@@ -112,22 +112,24 @@ fn walton_force_controlled_loop_energy() {
 
 /// Two touching pellets (radii 1.5 and 2 mm) along x with overlap `overlap`, listed as a pair.
 fn touching_pair(overlap: f64) -> (Particles, PairContacts) {
-    touching_pair_at(overlap, 1)
+    touching_pair_in(overlap, 0, 1, 2)
 }
 
-/// [`touching_pair`] with the second sphere in slot `partner` (≥ 1); the slots between hold
-/// spheres far apart, in no pair, so `partner` ≥ [`PAIR_BLOCK`] makes the pair one across
-/// blocks.
-fn touching_pair_at(overlap: f64, partner: usize) -> (Particles, PairContacts) {
+/// [`touching_pair`] among `n` slots, the pellets in slots `first` and `second`; the other slots
+/// hold spheres far apart, in no pair, so the slots choose the pair's blocks.
+fn touching_pair_in(overlap: f64, first: usize, second: usize, n: usize) -> (Particles, PairContacts) {
     let (r1, r2) = (RADIUS, 2.0e-3);
     let mut p = Particles::default();
-    p.push(sphere(DVec3::ZERO, DVec3::ZERO, r1));
-    for k in 1..partner {
-        p.push(sphere(DVec3::new(0.0, k as f64, 0.0), DVec3::ZERO, r1));
+    for s in 0..n {
+        let (x, r) = match s {
+            _ if s == first => (DVec3::ZERO, r1),
+            _ if s == second => (DVec3::new(r1 + r2 - overlap, 0.0, 0.0), r2),
+            _ => (DVec3::new(0.0, 1.0 + s as f64, 0.0), r1),
+        };
+        p.push(sphere(x, DVec3::ZERO, r));
     }
-    p.push(sphere(DVec3::new(r1 + r2 - overlap, 0.0, 0.0), DVec3::ZERO, r2));
     let mut pairs = PairContacts::default();
-    pairs.rebuild(&[(0, partner as u32)], &p.id, &IdOrder::of(&p.id), &[]);
+    pairs.rebuild(&[(first as u32, second as u32)], &p.id, &IdOrder::of(&p.id), &[]);
     (p, pairs)
 }
 
@@ -162,7 +164,7 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
         loop {
             pair_forces(&mut pairs, &p, &table, &domain, dt, None);
             steps += 1;
-            let f = pairs.block_sums[0].force;
+            let f = pairs.gather(0).0;
             if (f - f.x * DVec3::X).length() >= target {
                 break;
             }
@@ -181,7 +183,7 @@ fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
         let omega = omega_rate * axis;
         let tangential = |pairs: &PairContacts, p: &Particles| {
             let n = (p.position[0] - p.position[1]).normalize();
-            let f = pairs.block_sums[0].force;
+            let f = pairs.gather(0).0;
             (f - f.dot(n) * n, n)
         };
         let (t0, _) = tangential(&pairs, &p);
@@ -271,41 +273,54 @@ fn wall_outputs_report_the_friction_a_sliding_pellet_mobilises() {
 }
 
 /// A contact that ends leaves nothing behind: once the pair separates, its history is closed
-/// and both bodies gather zero force, torque and heat from it (its block's sums are
-/// evaluated afresh at every step; a pair across blocks has its output zeroed), and a new
-/// contact of the pair starts afresh. Checked for a pair within a block and one across blocks.
+/// and both bodies gather zero force, torque and heat from it, and a new contact of the pair
+/// starts afresh. Checked for a pair within a block, one across two blocks, and one across the
+/// ring's end (body i the last slot, body j in the first block).
 #[test]
 fn a_pair_that_separates_gathers_nothing() {
     let table = law_table(walton_law(K1, 0.5, FRICTION));
     let domain = Domain::default();
-    for j in [1, PAIR_BLOCK] {
-        let (mut p, mut pairs) = touching_pair_at(1.0e-5, j);
-        p.velocity[0] = DVec3::new(0.0, 0.0, 1e-3);
+    for (a, b, n, blocks) in
+        [(0, 1, 2, "one block"), (200, 400, 1024, "two blocks"), (10, 1000, 1024, "the ring's end")]
+    {
+        let (mut p, mut pairs) = touching_pair_in(1.0e-5, a, b, n);
+        let (i, j) = pairs.ends().map(|(_, i, j)| (i, j)).next().unwrap();
+        let (block_i, block_j) = (pairs.block_of(i), pairs.block_of(j));
+        let expected = match blocks {
+            "one block" => block_i == block_j,
+            "two blocks" => block_j == block_i + 1,
+            _ => (i, block_j) == (b, 0) && block_i == pairs.block_count() - 1,
+        };
+        assert!(expected, "{blocks}: pair ({i}, {j}) in blocks {block_i}, {block_j} of {}", pairs.block_count());
+        p.velocity[a] = DVec3::new(0.0, 0.0, 1e-3);
         for _ in 0..10 {
             pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
         }
-        let (f, t, _) = pairs.gather(j);
-        assert!(f.x > 0.0 && f.z > 0.0 && t.length() > 0.0, "slot {j} touching and sheared: force {f}, torque {t}");
-        p.position[j].x += 2.0e-5;
+        let (f, t, _) = pairs.gather(b);
+        assert!(f.x > 0.0 && f.z > 0.0 && t.length() > 0.0, "{blocks}: touching and sheared: force {f}, torque {t}");
+        p.position[b].x += 2.0e-5;
         pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
         assert!(!pairs.touching(0) && pairs.history_of(0).is_none());
         assert_eq!(pairs.touching_count(), 0);
-        for s in [0, j] {
+        for s in [a, b] {
             let (f, t, q) = pairs.gather(s);
-            assert!(f == DVec3::ZERO && t == DVec3::ZERO && q == 0.0, "body {s}: force {f}, torque {t}, heat {q}");
+            assert!(
+                f == DVec3::ZERO && t == DVec3::ZERO && q == 0.0,
+                "{blocks}: slot {s}: force {f}, torque {t}, heat {q}"
+            );
         }
         // Touching again at half the overlap, at rest: the contact starts afresh (no
         // tangential spring, α_max the new overlap), although the pool reuses the entry the
         // first one freed.
-        p.position[j].x -= 1.5e-5;
-        p.velocity[0] = DVec3::ZERO;
+        p.position[b].x -= 1.5e-5;
+        p.velocity[a] = DVec3::ZERO;
         pair_forces(&mut pairs, &p, &table, &domain, 1e-7, None);
         let history = pairs.history_of(0).expect("the pair touches again");
         assert_eq!(history.tangential.vector, DVec3::ZERO);
-        let overlap = RADIUS + 2.0e-3 - (p.position[j] - p.position[0]).length();
+        let overlap = RADIUS + 2.0e-3 - (p.position[b] - p.position[a]).length();
         assert!(rel_err(history.max_overlap, overlap) < 1e-9, "α_max {} against α {overlap}", history.max_overlap);
         assert_eq!(pairs.touching_count(), 1);
-        assert_eq!(pairs.gather(j).0, -pairs.gather(0).0, "slot {j}: equal and opposite again");
+        assert_eq!(pairs.gather(b).0, -pairs.gather(a).0, "{blocks}: equal and opposite again");
     }
 }
 

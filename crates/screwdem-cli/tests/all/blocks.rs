@@ -1,0 +1,72 @@
+//! The pair kernel's blocks and phases (`interactions::PairContacts`): both bodies' shares are
+//! written straight into the particles' sums, block by block in phases, so the sums must not
+//! depend on how the slots fall into blocks, nor on which slot owns a pair.
+
+use crate::common::*;
+use screwdem::DVec3;
+use screwdem::domain::Domain;
+use screwdem::forces::pair_forces;
+use screwdem::interactions::{IdOrder, PairContacts};
+use screwdem::neighbor::{Skins, cell_list_pairs};
+use screwdem::particles::Particles;
+
+/// `side³` overlapping spheres (radii 1.2–1.8 mm on a jittered lattice of pitch 2.9 mm) filling
+/// a fully periodic box, with random velocities and spins, in lattice order.
+fn packed_box(rng: &mut SplitMix64, side: usize) -> (Particles, Domain) {
+    let pitch = 2.9e-3;
+    let mut p = Particles::default();
+    for k in 0..side * side * side {
+        let site = DVec3::new((k % side) as f64, ((k / side) % side) as f64, (k / (side * side)) as f64);
+        let mut s = sphere((site + 0.5) * pitch + rng.vector(0.2e-3), rng.vector(1.0), rng.range(1.2e-3, 1.8e-3));
+        s.angular_velocity = rng.vector(500.0);
+        p.push(s);
+    }
+    let edge = side as f64 * pitch;
+    (p, Domain { bounds: Some((DVec3::ZERO, DVec3::splat(edge))), periodic: [true; 3] })
+}
+
+/// The pairs of `p` rebuilt from scratch and evaluated once (Walton–Braun + Walton, μ = 0.3):
+/// the list and each slot's (force, torque).
+fn evaluate(p: &Particles, domain: &Domain) -> (PairContacts, Vec<(DVec3, DVec3)>) {
+    let pairs = cell_list_pairs(&p.position, &p.radius, &Skins::uniform(0.2e-3), domain);
+    let mut contacts = PairContacts::default();
+    contacts.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), &[]);
+    pair_forces(&mut contacts, p, &law_table(walton_law(1.0e5, 0.5, 0.3)), domain, 1e-6, None);
+    let sums = (0..p.len()).map(|s| (contacts.gather(s).0, contacts.gather(s).1)).collect();
+    (contacts, sums)
+}
+
+/// 2,744 touching spheres in a periodic box, once in lattice order (many blocks, pairs across
+/// block boundaries and across the ring's end, where the periodic faces join the first and the
+/// last layers) and once in a random slot order (pairs reaching half the ring: one or two
+/// blocks): every particle gets the same force and torque to round-off (1e-12 of the largest),
+/// and the forces add up to zero.
+#[test]
+fn pair_sums_do_not_depend_on_the_blocks() {
+    let mut rng = SplitMix64(11);
+    let (mut p, domain) = packed_box(&mut rng, 14);
+    let n = p.len();
+    let (lattice, by_slot) = evaluate(&p, &domain);
+    let wrapping = lattice.ends().filter(|&(_, i, j)| j < i).count();
+    let across = lattice.ends().filter(|&(_, i, j)| lattice.block_of(i) != lattice.block_of(j)).count();
+    assert!(lattice.block_count() >= 4, "{} blocks", lattice.block_count());
+    assert!(wrapping > 100 && across > 1000, "{wrapping} pairs across the ring's end, {across} across blocks");
+    assert!(lattice.touching_count() > n, "{} touching pairs", lattice.touching_count());
+    // A random permutation (Fisher–Yates) of the slots.
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    for k in (1..n).rev() {
+        order.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
+    }
+    p.permute(&order);
+    let (shuffled, by_new_slot) = evaluate(&p, &domain);
+    assert!(shuffled.block_count() <= 2, "{} blocks", shuffled.block_count());
+    let scale = by_slot.iter().map(|(f, _)| f.length()).fold(0.0, f64::max);
+    let torque_scale = by_slot.iter().map(|(_, t)| t.length()).fold(0.0, f64::max);
+    for (new, &old) in order.iter().enumerate() {
+        let ((f0, t0), (f1, t1)) = (by_slot[old as usize], by_new_slot[new]);
+        assert!((f1 - f0).length() <= 1e-12 * scale, "particle {old}: force {f0} in lattice order, {f1} shuffled");
+        assert!((t1 - t0).length() <= 1e-12 * torque_scale, "particle {old}: torque {t0}, then {t1}");
+    }
+    let total: DVec3 = by_slot.iter().map(|(f, _)| *f).sum();
+    assert!(total.length() <= 1e-12 * scale * n as f64, "Σ F = {total}");
+}
