@@ -1,5 +1,5 @@
 //! Contact bookkeeping: the candidate pairs and particle–wall entries of the current neighbour
-//! list, their contact histories, and the per-particle gather tables.
+//! list, their contact histories, the pairs' blocks and per-particle sums, and the wall entries' gather table.
 //!
 //! Histories are the saved state; everything indexed by particle slot is workspace, rebuilt with
 //! the neighbour list. Across a rebuild (which may remove, insert or re-order particles) the
@@ -215,12 +215,6 @@ impl PairContacts {
     /// The block that holds slot `s`.
     pub fn block_of(&self, s: usize) -> usize {
         self.block_start.partition_point(|&start| start as usize <= s) - 1
-    }
-
-    /// The pairs of block `b` (its slots as body i).
-    pub fn block_pairs(&self, b: usize) -> std::ops::Range<usize> {
-        let (start, end) = (self.block_start[b] as usize, self.block_start[b + 1] as usize);
-        self.first[start] as usize..self.first[end] as usize
     }
 
     /// Whether pair `k` touched at the last evaluation.
@@ -596,7 +590,6 @@ mod tests {
             for (k, i, j) in contacts.ends() {
                 let (bi, bj) = (contacts.block_of(i), contacts.block_of(j));
                 assert!(bj == bi || bj == (bi + 1) % count, "{name}: pair {k} ({i}, {j}) in blocks {bi}, {bj}");
-                assert!(contacts.block_pairs(bi).contains(&k));
             }
         }
     }
