@@ -1,5 +1,6 @@
 //! Contact bookkeeping: the candidate pairs and particle–wall entries of the current neighbour
-//! list, their contact histories, the pairs' blocks and per-particle sums, and the wall entries' gather table.
+//! list, their contact histories, the pairs' blocks and per-particle sums, and the wall
+//! entries' gather table.
 //!
 //! Histories are the saved state; everything indexed by particle slot is workspace, rebuilt with
 //! the neighbour list. Across a rebuild (which may remove, insert or re-order particles) the
