@@ -174,7 +174,7 @@ impl ContactPool {
 /// Candidate pairs of the neighbour list with their contacts, sorted by body i, so the pairs of
 /// slot s as body i are the contiguous range `first[s]..first[s + 1]`. Each pair is listed once
 /// (a half list), owned by the slot from which the other lies fewer slots ahead around the ring
-/// of slots ([`owner_and_partner`]): body j is body i's slot plus at most `reach` slots, modulo
+/// of slots (`owner_and_partner`): body j is body i's slot plus at most `reach` slots, modulo
 /// the particle count.
 ///
 /// The slots are cut into blocks at least `reach` (and [`MIN_PAIR_BLOCK`]) long, so each pair's
@@ -255,7 +255,7 @@ impl PairContacts {
 
     /// Replaces the candidate list, carrying over the histories in `saved` (sorted by key).
     /// `pairs` are distinct pairs of distinct slots, in any order and either way round; each is
-    /// listed from its owner ([`owner_and_partner`]), the pairs of one owner in the order of
+    /// listed from its owner (`owner_and_partner`), the pairs of one owner in the order of
     /// `pairs`, and the blocks are cut to the farthest reach.
     ///
     /// Each candidate finds its history among the saved entries of its lower id: the slots in id

@@ -7,8 +7,10 @@
 //!    positions, re-sort particles by cell, give the few fastest particles a wider skin
 //!    ([`FAST_SKIN_FACTOR`]), list candidate pairs and particle–wall entries, carry histories
 //!    over.
-//! 2. **pair forces** and 3. **wall forces**, each into its own output slots;
-//! 4. **integrate**: every particle gathers its slots in a fixed order, adds gravity, and takes a
+//! 2. **pair forces**, block by block in phases, straight into each particle's pair sum
+//!    ([`PairContacts`]), and 3. **wall forces**, each entry into its own output slot;
+//! 4. **integrate**: every particle adds its pair sum and gathers its wall slots in a fixed
+//!    order, adds gravity, and takes a
 //!    leapfrog step: v(t+Δt/2) = v(t−Δt/2) + F(t)/m·Δt, x(t+Δt) = x(t) + v(t+Δt/2)·Δt, and the
 //!    same for ω with torque over I;
 //! 5. **bookkeeping**: advance time, flag particles in sinks or outside the domain, check for
