@@ -47,7 +47,8 @@ pub struct Settings {
     /// fastest particles, [`FAST_SKIN_FACTOR`]).
     pub skin: f64,
     pub domain: Domain,
-    /// Re-sort particles by cell every this many rebuilds (0 = never).
+    /// Re-sort particles by cell at the first rebuild and then every this many rebuilds (0 =
+    /// never).
     pub resort_every: u32,
 }
 
@@ -279,7 +280,14 @@ impl Simulation {
             timers: StageTimers::default(),
             pairs: PairContacts::default(),
             wall_contacts: WallContacts::default(),
-            ws: Workspace { needs_rebuild: true, sweep_speed, ..Default::default() },
+            // The first build sorts (a scenario may list its particles in any order, and the
+            // pair kernel's blocks are as long as the pairs reach in slots).
+            ws: Workspace {
+                needs_rebuild: true,
+                sweep_speed,
+                rebuilds_since_sort: settings.resort_every.saturating_sub(1),
+                ..Default::default()
+            },
         };
         sim.check_periodic_lengths()?;
         Ok(sim)
