@@ -4,9 +4,9 @@
 //! 1. **neighbours**: when the list is stale (some particle moved more than half its skin, or
 //!    moved plus a wall surface swept more than its skin, or a wall switched on or off, or
 //!    particles were added or removed), rebuild it: remove flagged particles, wrap periodic
-//!    positions, re-sort particles by cell, give the few fastest particles a wider skin
-//!    ([`FAST_SKIN_FACTOR`]), list candidate pairs and particle–wall entries, carry histories
-//!    over.
+//!    positions, re-sort particles by cell (every few rebuilds, and after insertions), give
+//!    the few fastest particles a wider skin ([`FAST_SKIN_FACTOR`]), list candidate pairs and
+//!    particle–wall entries, carry histories over.
 //! 2. **pair forces**, block by block in phases, straight into each particle's pair sum
 //!    ([`PairContacts`]), and 3. **wall forces**, each entry into its own output slot;
 //! 4. **integrate**: every particle adds its pair sum and gathers its wall slots in a fixed
@@ -47,8 +47,10 @@ pub struct Settings {
     /// fastest particles, [`FAST_SKIN_FACTOR`]).
     pub skin: f64,
     pub domain: Domain,
-    /// Re-sort particles by cell at the first rebuild and then every this many rebuilds (0 =
-    /// never).
+    /// Re-sort particles by cell every this many rebuilds, and at every rebuild after
+    /// particles were inserted (0 = never). Inserted particles join the end of the slots, far in
+    /// slot order from their neighbours, and the pair kernel's blocks are as long as the pairs
+    /// reach in slots ([`PairContacts`]): unsorted, they would leave it one or two blocks.
     pub resort_every: u32,
 }
 
@@ -280,14 +282,7 @@ impl Simulation {
             timers: StageTimers::default(),
             pairs: PairContacts::default(),
             wall_contacts: WallContacts::default(),
-            // The first build sorts (a scenario may list its particles in any order, and the
-            // pair kernel's blocks are as long as the pairs reach in slots).
-            ws: Workspace {
-                needs_rebuild: true,
-                sweep_speed,
-                rebuilds_since_sort: settings.resort_every.saturating_sub(1),
-                ..Default::default()
-            },
+            ws: Workspace { needs_rebuild: true, sweep_speed, ..Default::default() },
         };
         sim.check_periodic_lengths()?;
         Ok(sim)
@@ -562,6 +557,8 @@ impl Simulation {
     /// Rebuilds the neighbour list (see the module docs), applying pending removals.
     fn rebuild(&mut self) {
         self.timers.rebuilds += 1;
+        // Between builds particles are only appended (flagged ones are removed below).
+        let inserted = self.particles.len() > self.ws.reference.len();
         let (saved_pairs, saved_walls) =
             self.ws.carried.take().unwrap_or_else(|| {
                 (self.pairs.saved(&self.particles.id), self.wall_contacts.saved(&self.particles.id))
@@ -625,7 +622,7 @@ impl Simulation {
         let mut grid = CellGrid::build(&self.particles.position, 2.0 * r_max + skin, &domain);
         let resort = self.settings.resort_every > 0 && {
             self.ws.rebuilds_since_sort += 1;
-            self.ws.rebuilds_since_sort >= self.settings.resort_every
+            inserted || self.ws.rebuilds_since_sort >= self.settings.resort_every
         };
         if resort {
             self.ws.rebuilds_since_sort = 0;

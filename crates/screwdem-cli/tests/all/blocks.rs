@@ -70,3 +70,39 @@ fn pair_sums_do_not_depend_on_the_blocks() {
     let total: DVec3 = by_slot.iter().map(|(f, _)| *f).sum();
     assert!(total.length() <= 1e-12 * scale * n as f64, "Σ F = {total}");
 }
+
+/// Pellets inserted in a random order are sorted in by the next rebuild, although the periodic
+/// re-sort (every 4 rebuilds) is not due: in cell order (z slowest) no slot's successor lies
+/// more than one cell lower, so the pairs reach a few hundred slots and the pair kernel keeps
+/// its blocks. 500 spheres from the start, 500 more inserted after 10 steps.
+#[test]
+fn inserted_particles_are_sorted_in_by_the_next_rebuild() {
+    let mut rng = SplitMix64(3);
+    let pitch = 4.0e-3;
+    let site = |k: usize| DVec3::new((k % 10) as f64, ((k / 10) % 10) as f64, (k / 100) as f64) * pitch;
+    let mut spheres: Vec<_> = (0..1000).map(|k| sphere(site(k), rng.vector(0.01), 1.5e-3)).collect();
+    // A random order (Fisher–Yates).
+    for k in (1..spheres.len()).rev() {
+        spheres.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
+    }
+    let mut s = settings(1e-6, 0.3e-3, Domain::default());
+    s.resort_every = 4;
+    let mut sim = simulation(s, walton_law(1.0e5, 0.5, 0.3), vec![], &spheres[..500]);
+    let cell = 2.0 * 1.5e-3 + 0.3e-3;
+    let out_of_order = |sim: &screwdem::Simulation| {
+        let z = &sim.particles.position;
+        (1..z.len()).filter(|&k| z[k].z < z[k - 1].z - cell).count()
+    };
+    for _ in 0..10 {
+        sim.step().expect("stable step");
+    }
+    assert_eq!(out_of_order(&sim), 0, "the first build sorts the particles it was given");
+    let rebuilds = sim.timers.rebuilds;
+    for p in &spheres[500..] {
+        sim.insert(*p);
+    }
+    sim.step().expect("stable step");
+    assert_eq!(sim.timers.rebuilds, rebuilds + 1, "one rebuild, the periodic re-sort not due");
+    assert_eq!(sim.particles.len(), 1000);
+    assert_eq!(out_of_order(&sim), 0, "the inserted particles are sorted in");
+}
