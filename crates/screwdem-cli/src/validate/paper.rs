@@ -165,15 +165,12 @@ pub(super) fn check_coordination_speed(ctx: &mut Ctx) -> Result<Section, String>
             .tol("each speed ≤ the slower one + 0.1")
             .verdict(if series.len() >= 3 { Verdict::of(monotone) } else { Verdict::NotMeasured }),
     );
-    let row = Row::new("1120 rpm: most common contact count", "1 (\"binary collisions\")", source).tol("1");
+    let row = Row::new("1120 rpm: most common contact count", "1 (\"binary collisions\")", source).tol("exactly 1");
     s.rows.push(match means.iter().find(|m| m.0 == 1120.0) {
-        Some((_, _, h)) if !h.is_empty() => {
-            let mode = h
-                .iter()
-                .enumerate()
-                .max_by(|a, b| a.1.unwrap_or(0.0).total_cmp(&b.1.unwrap_or(0.0)))
-                .map_or(0, |m| m.0);
-            row.ours(format!("{mode}")).verdict(Verdict::of(mode == 1))
+        Some((_, _, h)) if h.len() >= 2 => {
+            let [(mode, share), (next, next_share)] = two_most_common(h);
+            row.ours(format!("{mode} ({:.1} %), then {next} ({:.1} %)", 100.0 * share, 100.0 * next_share))
+                .verdict(Verdict::of(mode == 1))
         }
         _ => row,
     });
@@ -181,6 +178,14 @@ pub(super) fn check_coordination_speed(ctx: &mut Ctx) -> Result<Section, String>
         s.figures.push((f, "Distribution of contacts per pellet at each speed (paper Fig. 7).".into()));
     }
     Ok(s)
+}
+
+/// The two most common counts of a histogram (at least two bins; a missing share counts as 0)
+/// with their shares, the lower count first on a tie.
+fn two_most_common(histogram: &[Option<f64>]) -> [(usize, f64); 2] {
+    let mut by_share: Vec<(usize, f64)> = histogram.iter().map(|x| x.unwrap_or(0.0)).enumerate().collect();
+    by_share.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    [by_share[0], by_share[1]]
 }
 
 pub(super) fn check_velocity(ctx: &mut Ctx) -> Result<Section, String> {
@@ -874,5 +879,20 @@ pub(super) trait FlattenNan {
 impl FlattenNan for Option<f64> {
     fn flatten_nan(self) -> Option<f64> {
         self.filter(|x| x.is_finite())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::two_most_common;
+
+    /// The 1120 rpm histogram of the 3.5 s run (docs/validation.md): 0 contacts most common,
+    /// then 1; a tie goes to the lower count, and a missing share counts as none.
+    #[test]
+    fn two_most_common_ranks_the_counts_by_share() {
+        let h = [Some(0.261), Some(0.168), Some(0.149), Some(0.152), Some(0.138), None];
+        assert_eq!(two_most_common(&h), [(0, 0.261), (1, 0.168)]);
+        let tie = [Some(0.1), Some(0.4), None, Some(0.4)];
+        assert_eq!(two_most_common(&tie), [(1, 0.4), (3, 0.4)]);
     }
 }
