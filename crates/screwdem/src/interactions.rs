@@ -291,7 +291,6 @@ impl PairContacts {
         // Each block looks up the histories of its own pairs; the pools are filled in pair
         // order, so the result is the same for any thread count.
         let count = self.block_start.len() - 1;
-        self.pools.truncate(count);
         self.pools.resize_with(count, ContactPool::default);
         self.contact.clear();
         self.contact.resize(pairs.len(), NOT_TOUCHING);

@@ -3,7 +3,7 @@
 
 use crate::common::*;
 use screwdem::DVec3;
-use screwdem::contact::{TangentialHistory, TangentialInput, TangentialModel};
+use screwdem::contact::{LawTable, TangentialHistory, TangentialInput, TangentialModel};
 use screwdem::domain::Domain;
 use screwdem::forces::pair_forces;
 use screwdem::interactions::{IdOrder, PairContacts};
@@ -133,6 +133,16 @@ fn touching_pair_in(overlap: f64, first: usize, second: usize, n: usize) -> (Par
     (p, pairs)
 }
 
+/// Walton's law and the linear history spring (hooke/history) for [`touching_pair`]'s two
+/// pellets, by name.
+fn both_tangential_laws() -> [(&'static str, LawTable); 2] {
+    let m_eff = reduced_mass(RADIUS, 2.0e-3);
+    [
+        ("walton", law_table(walton_law(K1, 0.5, FRICTION))),
+        ("hooke/history", law_table(hooke_history_law(K1, m_eff, 0.5, FRICTION))),
+    ]
+}
+
 /// Rotation of `v` by `angle` about the unit `axis` (Rodrigues' formula).
 fn rotate(axis: DVec3, angle: f64, v: DVec3) -> DVec3 {
     let (s, c) = angle.sin_cos();
@@ -148,11 +158,7 @@ fn rotate(axis: DVec3, angle: f64, v: DVec3) -> DVec3 {
 #[test]
 fn stuck_pair_rotated_rigidly_keeps_its_tangential_force() {
     let overlap = 1.0e-5;
-    let m_eff = reduced_mass(RADIUS, 2.0e-3);
-    let laws =
-        [("walton", walton_law(K1, 0.5, FRICTION)), ("hooke/history", hooke_history_law(K1, m_eff, 0.5, FRICTION))];
-    for (name, law) in laws {
-        let table = law_table(law);
+    for (name, table) in both_tangential_laws() {
         let domain = Domain::default();
         let (mut p, mut pairs) = touching_pair(overlap);
         let dt = 1e-7;
@@ -333,11 +339,7 @@ fn a_pair_that_separates_gathers_nothing() {
 #[test]
 fn a_pairs_history_follows_its_pellets_when_their_slots_swap() {
     let overlap = 1.0e-5;
-    let m_eff = reduced_mass(RADIUS, 2.0e-3);
-    let laws =
-        [("walton", walton_law(K1, 0.5, FRICTION)), ("hooke/history", hooke_history_law(K1, m_eff, 0.5, FRICTION))];
-    for (name, law) in laws {
-        let table = law_table(law);
+    for (name, table) in both_tangential_laws() {
         let domain = Domain::default();
         let (mut p, mut pairs) = touching_pair(overlap);
         p.velocity[0] = DVec3::new(0.0, 0.0, 1e-3);
