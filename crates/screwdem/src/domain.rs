@@ -61,12 +61,32 @@ impl Domain {
         p
     }
 
-    /// True when a centre at `p` lies outside the bounds along a non-periodic axis.
+    /// The box a particle centre may occupy without having escaped: the bounds along the
+    /// non-periodic axes, (−∞, ∞) along periodic ones and everywhere in an unbounded domain.
+    pub fn interior(&self) -> Interior {
+        let (mut lo, mut hi) = (DVec3::NEG_INFINITY, DVec3::INFINITY);
+        if let Some((blo, bhi)) = self.bounds {
+            for a in (0..3).filter(|&a| !self.periodic[a]) {
+                lo[a] = blo[a];
+                hi[a] = bhi[a];
+            }
+        }
+        Interior { lo, hi }
+    }
+}
+
+/// See [`Domain::interior`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interior {
+    lo: DVec3,
+    hi: DVec3,
+}
+
+impl Interior {
+    /// True when a centre at `p` lies outside the bounds along a non-periodic axis, or is not
+    /// finite (a NaN compares false with both bounds).
     #[inline]
     pub fn escaped(&self, p: DVec3) -> bool {
-        match self.bounds {
-            Some((lo, hi)) => (0..3).any(|a| !self.periodic[a] && (p[a] < lo[a] || p[a] > hi[a])) || !p.is_finite(),
-            None => !p.is_finite(),
-        }
+        !(p.cmpge(self.lo) & p.cmple(self.hi)).all() || !p.is_finite()
     }
 }

@@ -12,10 +12,12 @@
 //! 4. **integrate**: every particle adds its pair sum and gathers its wall slots in a fixed
 //!    order, adds gravity, and takes a
 //!    leapfrog step: v(t+Δt/2) = v(t−Δt/2) + F(t)/m·Δt, x(t+Δt) = x(t) + v(t+Δt/2)·Δt, and the
-//!    same for ω with torque over I;
-//! 5. **bookkeeping**: advance time, flag particles in sinks or outside the domain, check for
-//!    non-finite values. Particles in a sink are removed by the next rebuild (forced once the
-//!    list is [`SINK_REMOVAL_EVERY`] steps old), escaped ones at once.
+//!    same for ω with torque over I; in the same pass (the particle's state still in cache)
+//!    it flags particles in sinks or outside the domain, notes non-finite values and the
+//!    largest displacement since the last rebuild ([`MotionScan`]);
+//! 5. **bookkeeping**: advance time, stop on non-finite values, decide whether the list is
+//!    stale. Particles in a sink are removed by the next rebuild (forced once the list is
+//!    [`SINK_REMOVAL_EVERY`] steps old), escaped ones at once.
 
 use crate::contact::LawTable;
 use crate::contact::heat::HeatModel;
@@ -201,6 +203,27 @@ pub struct Snapshot<'a> {
     pub pending_removal: Cow<'a, [(usize, Removal)]>,
     /// Which slots had the fast skin at the last build (empty: none).
     pub fast_at_build: Cow<'a, [bool]>,
+}
+
+/// What the integration pass saw of the particles it moved, for the step's bookkeeping.
+#[derive(Debug, Default)]
+struct MotionScan {
+    /// Particles in a sink or outside the domain, in slot order.
+    flagged: Vec<(usize, Removal)>,
+    /// Largest squared displacement (m²) since the last rebuild of the slow and of the fast
+    /// particles; infinite when some particle's position or velocity is no longer finite.
+    max_disp_sq: [f64; 2],
+}
+
+impl MotionScan {
+    /// This scan followed by that of the slots after it.
+    fn then(mut self, later: MotionScan) -> MotionScan {
+        self.flagged.extend(later.flagged);
+        for (d, later) in self.max_disp_sq.iter_mut().zip(later.max_disp_sq) {
+            *d = d.max(later);
+        }
+        self
+    }
 }
 
 /// A running DEM simulation.
@@ -390,12 +413,12 @@ impl Simulation {
         self.sum_wall_loads();
         t = self.timers.lap(Stage::WallForces, t);
 
-        self.gather_and_integrate();
+        let scan = self.gather_and_integrate();
         t = self.timers.lap(Stage::Integrate, t);
 
         self.steps += 1;
         self.time = self.steps as f64 * dt;
-        let result = self.bookkeeping();
+        let result = self.bookkeeping(scan);
         self.timers.lap(Stage::Bookkeeping, t);
         result
     }
@@ -434,11 +457,18 @@ impl Simulation {
         self.ws.wall_loads = loads;
     }
 
-    fn gather_and_integrate(&mut self) {
+    /// Gathers every particle's forces, takes its leapfrog step and scans its new state
+    /// ([`MotionScan`]).
+    fn gather_and_integrate(&mut self) -> MotionScan {
         let dt = self.settings.dt;
         let gravity = self.settings.gravity;
         let pairs = &self.pairs;
         let walls = &self.wall_contacts;
+        let domain = &self.settings.domain;
+        let interior = domain.interior();
+        let sinks = &self.sinks;
+        let reference = &self.ws.reference;
+        let fast = &self.ws.fast;
         // 1/c_p per material, when heat is conducted.
         let inverse_heat_capacity: Option<Vec<f64>> =
             self.heat.as_ref().map(|h| h.materials.iter().map(|m| 1.0 / m.heat_capacity).collect());
@@ -464,7 +494,7 @@ impl Simulation {
             .zip(temperature.par_iter_mut())
             .enumerate()
             .with_min_len(512)
-            .for_each(|(s, (((((f, tq), v), w), x), temp))| {
+            .fold(MotionScan::default, |mut scan, (s, (((((f, tq), v), w), x), temp))| {
                 let (fp, tp, qp) = pairs.gather(s);
                 let (fw, tw, qw) = walls.gather(s);
                 *f = fp + fw + mass[s] * gravity;
@@ -473,55 +503,35 @@ impl Simulation {
                     // m·c_p·dT/dt = Σ q (explicit Euler, every step).
                     *temp += (qp + qw) * dt * inv_c[material[s] as usize] / mass[s];
                 }
-                if frozen[s] {
-                    return;
+                if !frozen[s] {
+                    *v += *f * (dt / mass[s]);
+                    *x += *v * dt;
+                    *w += *tq * (dt / inertia[s]);
                 }
-                *v += *f * (dt / mass[s]);
-                *x += *v * dt;
-                *w += *tq * (dt / inertia[s]);
-            });
+                if !sinks.is_empty()
+                    && let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(*x)))
+                {
+                    scan.flagged.push((s, Removal::Sink(k)));
+                } else if interior.escaped(*x) {
+                    scan.flagged.push((s, Removal::Escaped));
+                }
+                if s < reference.len() {
+                    // One test for all nine: a sum with an infinite or NaN term is not finite.
+                    let finite = (*x + *v + *w).is_finite();
+                    let d = if finite { (*x - reference[s]).length_squared() } else { f64::INFINITY };
+                    let class = usize::from(fast.get(s).copied().unwrap_or(false));
+                    scan.max_disp_sq[class] = scan.max_disp_sq[class].max(d);
+                }
+                scan
+            })
+            .reduce(MotionScan::default, MotionScan::then)
     }
 
-    fn bookkeeping(&mut self) -> Result<(), StepError> {
+    /// Acts on the integration pass's [`MotionScan`]: stops on a non-finite state, records the
+    /// particles to remove and flags the list for a rebuild when it is stale.
+    fn bookkeeping(&mut self, scan: MotionScan) -> Result<(), StepError> {
         let p = &self.particles;
-        let domain = &self.settings.domain;
-        let sinks = &self.sinks;
-        // One pass over the particles: those to remove (in slot order), and the largest
-        // displacement since the last rebuild, infinite when some particle's state is no longer
-        // finite.
-        let reference = &self.ws.reference;
-        let fast = &self.ws.fast;
-        const CHUNK: usize = 2048;
-        let n = p.len();
-        // Per chunk: the flagged particles and the largest squared displacements of the slow
-        // and of the fast particles.
-        type ChunkScan = (Vec<(usize, Removal)>, [f64; 2]);
-        let chunks: Vec<ChunkScan> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|chunk| {
-                let mut flagged = Vec::new();
-                let mut max_disp_sq = [0.0f64; 2];
-                for s in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
-                    let x = p.position[s];
-                    if !sinks.is_empty()
-                        && let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(x)))
-                    {
-                        flagged.push((s, Removal::Sink(k)));
-                    } else if domain.escaped(x) {
-                        flagged.push((s, Removal::Escaped));
-                    }
-                    if s < reference.len() {
-                        let finite = x.is_finite() && p.velocity[s].is_finite() && p.angular_velocity[s].is_finite();
-                        let d = if finite { (x - reference[s]).length_squared() } else { f64::INFINITY };
-                        let class = usize::from(fast.get(s).copied().unwrap_or(false));
-                        max_disp_sq[class] = max_disp_sq[class].max(d);
-                    }
-                }
-                (flagged, max_disp_sq)
-            })
-            .collect();
-        let max_disp_sq = chunks.iter().fold([0.0f64; 2], |m, c| [m[0].max(c.1[0]), m[1].max(c.1[1])]);
-        let flagged: Vec<(usize, Removal)> = chunks.into_iter().flat_map(|c| c.0).collect();
+        let MotionScan { flagged, max_disp_sq } = scan;
         if max_disp_sq.contains(&f64::INFINITY)
             && let Some(s) = (0..p.len()).find(|&s| {
                 !(p.velocity[s].is_finite() && p.angular_velocity[s].is_finite() && p.position[s].is_finite())

@@ -7,6 +7,7 @@ mod chute;
 mod cli;
 mod common;
 mod conservation;
+mod escape;
 mod extruder;
 mod figures;
 mod guide;

@@ -200,19 +200,22 @@ fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut Tange
     spring
 }
 
-/// ∛x for x ∈ [0, 1], to full double precision: a bit-level first guess refined by three
-/// Halley steps. Several times faster than `f64::cbrt`'s portable fallback,
-/// which dominated the Walton kernel.
+/// ∛x for x ∈ [0, 1] to within 1e-14 relative (a few tens of ulps): a bit-level first guess
+/// refined by two Halley steps. Several times faster than `f64::cbrt`'s portable fallback,
+/// which dominated the Walton kernel; the stiffness it scales needs nowhere near full
+/// precision, and a third step (to the last ulp) would add a division to every sticking
+/// contact's chain of dependent operations.
 #[inline]
 pub fn cube_root_unit(x: f64) -> f64 {
     if x <= 0.0 {
         return 0.0;
     }
     // Dividing the exponent by three gives a guess within a few per cent; Halley's steps
-    // y ← y·(y³ + 2x)/(2y³ + x) triple the correct digits each (3e-2 → 3e-5 → 3e-14 → ulp).
+    // y ← y·(y³ + 2x)/(2y³ + x) triple the correct digits each (3.2e-2 → 2.1e-5 → 6e-15 at
+    // worst over [0, 1]).
     let bits = x.to_bits();
     let mut y = f64::from_bits(bits / 3 + 0x2A9F_7893_782D_A1CE);
-    for _ in 0..3 {
+    for _ in 0..2 {
         let y3 = y * y * y;
         y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
     }
@@ -223,7 +226,8 @@ pub fn cube_root_unit(x: f64) -> f64 {
 mod tests {
     use super::cube_root_unit;
 
-    /// Agrees with `f64::cbrt` to a few ulps over [0, 1], including tiny values.
+    /// Agrees with `f64::cbrt` to 1e-14 relative over [0, 1], including tiny values (two
+    /// Halley steps reach 6e-15 at worst; one reaches only 2e-5).
     #[test]
     fn cube_root_matches_std() {
         let mut worst: f64 = 0.0;
@@ -234,8 +238,8 @@ mod tests {
             worst = worst.max(err);
         }
         for x in [1e-12, 1e-30, 1e-200, 0.125, 1.0] {
-            assert!((cube_root_unit(x) - f64::cbrt(x)).abs() <= 4.0 * f64::EPSILON * f64::cbrt(x), "x = {x}");
+            assert!((cube_root_unit(x) - f64::cbrt(x)).abs() <= 1e-14 * f64::cbrt(x), "x = {x}");
         }
-        assert!(worst < 4.0 * f64::EPSILON, "worst relative error {worst:e}");
+        assert!(worst < 1e-14, "worst relative error {worst:e}");
     }
 }

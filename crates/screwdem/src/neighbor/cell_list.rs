@@ -124,12 +124,14 @@ impl CellGrid {
         // Wrapping can only list a cell twice along a periodic axis of fewer than 2·reach + 1
         // cells.
         let may_repeat = (0..3).any(|a| self.periodic[a] && (self.dims[a] as isize) < 2 * reach + 1);
+        // Inside the grid no axis wraps; the integer remainder (tens of cycles, 81 times per
+        // stencil) is paid only at a periodic face.
         let wrap = |v: isize, a: usize| -> Option<usize> {
             let n = self.dims[a] as isize;
-            if self.periodic[a] {
-                Some(v.rem_euclid(n) as usize)
-            } else if (0..n).contains(&v) {
+            if (0..n).contains(&v) {
                 Some(v as usize)
+            } else if self.periodic[a] {
+                Some(v.rem_euclid(n) as usize)
             } else {
                 None
             }
