@@ -6,9 +6,16 @@
 //! with every centre jittered by up to ±0.05·R, random velocities (±0.1 m/s) and spins
 //! (±50 rad/s): about six touching pairs per pellet plus the skin candidates, as in a settled bed.
 //!
+//! Every timed pair evaluation starts from the same histories: those left by one evaluation
+//! from rest (about 41,000 of the candidates touch; 87 % of their springs are then below the
+//! Coulomb cap, 77 % after the timed call), so the friction law runs its loading branch with
+//! the cube root, as in a bed that moves. Evaluating one frozen bed again and again would
+//! leave the springs sliding at the cap (52 % still below it after five calls, hardly any after
+//! the hundreds a benchmark makes), where the law takes its cheapest path.
+//!
 //! Run with `cargo bench -p screwdem --bench kernels`.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -75,13 +82,20 @@ fn kernels(c: &mut Criterion) {
     let pairs = cell_list_pairs(&p.position, &p.radius, &Skins::uniform(SKIN), &bed.domain);
     let mut contacts = PairContacts::default();
     contacts.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), &[]);
+    pair_forces(&mut contacts, p, &bed.laws, &bed.domain, bed.dt, None);
 
     let mut group = c.benchmark_group("kernels");
     group.throughput(Throughput::Elements(p.len() as u64));
-    group
-        .bench_function(format!("pair_forces walton-braun+walton ({} pellets, {} pairs)", p.len(), pairs.len()), |b| {
-            b.iter(|| pair_forces(black_box(&mut contacts), black_box(p), &bed.laws, &bed.domain, bed.dt, None))
-        });
+    group.bench_function(
+        format!("pair_forces walton-braun+walton ({} pellets, {} pairs)", p.len(), pairs.len()),
+        |b| {
+            b.iter_batched_ref(
+                || contacts.clone(),
+                |c| pair_forces(black_box(c), black_box(p), &bed.laws, &bed.domain, bed.dt, None),
+                BatchSize::LargeInput,
+            )
+        },
+    );
     group.bench_function(format!("cell_list_pairs ({} pellets)", p.len()), |b| {
         b.iter(|| cell_list_pairs(black_box(&p.position), black_box(&p.radius), &Skins::uniform(SKIN), &bed.domain))
     });
