@@ -22,10 +22,8 @@ fn walton() -> TangentialModel {
 /// One Walton step with slip `ds` along x at the constant normal force; returns the spring
 /// force S along x (the force on body i is −S).
 fn slip(model: &TangentialModel, h: &mut TangentialHistory, ds: f64) -> f64 {
-    let spring_length = h.vector.length();
     let input = TangentialInput {
-        spring_length,
-        spring_direction: if spring_length > 0.0 { h.vector / spring_length } else { DVec3::ZERO },
+        normal: DVec3::Z,
         slip: DVec3::new(ds, 0.0, 0.0),
         velocity: DVec3::new(ds, 0.0, 0.0),
         normal_force: NORMAL,

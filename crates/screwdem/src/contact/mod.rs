@@ -78,8 +78,8 @@ impl ContactForce {
 impl ContactLaw {
     /// Evaluates the contact force on body i and advances the history by one step of `dt` (s).
     ///
-    /// The stored tangential vector is first rotated into the current tangent plane keeping its
-    /// length; the slip increment is the tangential relative velocity times `dt`.
+    /// The tangential model first rotates its stored vector into the current tangent plane
+    /// keeping its length; the slip increment is the tangential relative velocity times `dt`.
     #[inline(always)]
     pub fn evaluate(&self, c: &ContactPoint, history: &mut ContactHistory, dt: f64) -> ContactForce {
         let n = c.normal;
@@ -89,10 +89,8 @@ impl ContactLaw {
             return ContactForce { normal, tangential: DVec3::ZERO };
         }
         let v_t = c.relative_velocity + approach_speed * n;
-        let (spring_length, spring_direction) = rotate_into_plane(&mut history.tangential.vector, n);
         let input = TangentialInput {
-            spring_length,
-            spring_direction,
+            normal: n,
             slip: v_t * dt,
             velocity: v_t,
             normal_force: normal,
@@ -155,7 +153,8 @@ pub fn hertz_max_overlap(effective_modulus: f64, m_eff: f64, r_eff: f64, speed: 
 /// parallel to `n`).
 ///
 /// v ← |v|·p/|p| with p = v − (v·n)n; the two square roots are independent of each other, so
-/// they overlap in the pipeline, and one division serves all three components.
+/// they overlap in the pipeline, and one division serves all three components. A model that
+/// needs neither the length nor the direction uses [`rotate_keeping_length`].
 #[inline]
 pub fn rotate_into_plane(v: &mut DVec3, n: DVec3) -> (f64, DVec3) {
     let length_sq = v.length_squared();
@@ -173,6 +172,19 @@ pub fn rotate_into_plane(v: &mut DVec3, n: DVec3) -> (f64, DVec3) {
         *v = DVec3::ZERO;
         (0.0, DVec3::ZERO)
     }
+}
+
+/// [`rotate_into_plane`] without its length and direction: v ← p·√(|v|²/|p|²), one square
+/// root and one division (set to zero when `v` is zero or parallel to `n`).
+#[inline]
+pub fn rotate_keeping_length(v: &mut DVec3, n: DVec3) {
+    let length_sq = v.length_squared();
+    if length_sq == 0.0 {
+        return;
+    }
+    let projected = *v - v.dot(n) * n;
+    let projected_sq = projected.length_squared();
+    *v = if projected_sq > 0.0 { projected * (length_sq / projected_sq).sqrt() } else { DVec3::ZERO };
 }
 
 /// The contact laws of every material pair, symmetric in the pair.
@@ -210,5 +222,36 @@ impl LawTable {
     #[inline]
     pub fn law(&self, a: MaterialId, b: MaterialId) -> &ContactLaw {
         self.get(a, b).expect("contact law of a material pair missing after validation")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{rotate_into_plane, rotate_keeping_length};
+    use glam::DVec3;
+
+    /// The one-root rotation gives the vector the two-root one does (to 1e-15 of its length), in
+    /// the plane and of the old length; a vector along the normal and the zero vector become zero.
+    #[test]
+    fn rotating_keeping_length_matches_the_rotation_with_its_direction() {
+        let mut worst: f64 = 0.0;
+        for k in 0..2000 {
+            let t = k as f64;
+            let v = DVec3::new((1.3 * t).sin(), (0.7 * t + 1.0).cos(), (2.9 * t).sin() * 1.7) * (1.0 + t * 1e-3);
+            let n = DVec3::new((0.31 * t).cos(), (0.53 * t).sin(), 0.4).normalize();
+            let (mut a, mut b) = (v, v);
+            let (length, direction) = rotate_into_plane(&mut a, n);
+            rotate_keeping_length(&mut b, n);
+            worst = worst.max((a - b).length() / v.length());
+            assert!(b.dot(n).abs() <= 1e-14 * v.length(), "not in the plane: {b} against {n}");
+            assert!((b.length() - v.length()).abs() <= 1e-14 * v.length());
+            assert!((a - length * direction).length() <= 1e-15 * v.length());
+        }
+        assert!(worst <= 1e-15, "worst relative difference {worst:e}");
+        for v in [DVec3::ZERO, DVec3::new(0.0, 0.0, 2.5)] {
+            let mut b = v;
+            rotate_keeping_length(&mut b, DVec3::Z);
+            assert_eq!(b, DVec3::ZERO);
+        }
     }
 }

@@ -1,9 +1,11 @@
 //! Tangential (friction) force models.
 //!
 //! Each model receives the tangential slip increment Δs = v_t·Δt (m) of body i relative to body j
-//! at the contact point, already lying in the current tangent plane, and returns the tangential
-//! force on body i (N), which opposes the accumulated slip.
+//! at the contact point, already lying in the current tangent plane, rotates its stored vector
+//! into that plane, and returns the tangential force on body i (N), which opposes the
+//! accumulated slip.
 
+use super::{rotate_into_plane, rotate_keeping_length};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -61,10 +63,9 @@ pub enum TangentialModel {
 /// Inputs of a tangential evaluation beyond the history.
 #[derive(Clone, Copy, Debug)]
 pub struct TangentialInput {
-    /// |h.vector| after its rotation into the tangent plane.
-    pub spring_length: f64,
-    /// Unit direction of h.vector (zero when h.vector is zero).
-    pub spring_direction: DVec3,
+    /// Unit contact normal (from body j or the wall toward body i); the tangent plane is normal
+    /// to it.
+    pub normal: DVec3,
     /// Slip increment Δs = v_t·Δt in the tangent plane (m).
     pub slip: DVec3,
     /// Tangential relative velocity v_t (m/s).
@@ -97,14 +98,18 @@ impl TangentialModel {
         }
     }
 
-    /// Tangential force on body i (N). `h.vector` must already lie in the tangent plane, with
-    /// its length and direction in `input` ([`crate::contact::rotate_into_plane`] returns them).
+    /// Tangential force on body i (N), after rotating `h.vector` into the tangent plane normal
+    /// to `input.normal` keeping its length.
     #[inline]
     pub fn force(&self, h: &mut TangentialHistory, input: &TangentialInput) -> DVec3 {
         match *self {
             TangentialModel::None => DVec3::ZERO,
-            TangentialModel::Walton { kt0, friction } => -walton_spring(kt0, friction, input, h),
+            TangentialModel::Walton { kt0, friction } => {
+                let spring = rotate_into_plane(&mut h.vector, input.normal);
+                -walton_spring(kt0, friction, input, spring, h)
+            }
             TangentialModel::History { stiffness, damping, friction } => {
+                rotate_keeping_length(&mut h.vector, input.normal);
                 let kt = stiffness.at(input.overlap, input.r_eff);
                 h.vector += input.slip;
                 let damping_force = match damping {
@@ -115,8 +120,9 @@ impl TangentialModel {
                 };
                 let mut f = -(kt * h.vector + damping_force);
                 let cap = friction * input.normal_force.max(0.0);
-                let magnitude = f.length();
-                if magnitude > cap {
+                // Compared squared: the square root only for a sliding contact.
+                if f.length_squared() > cap * cap {
+                    let magnitude = f.length();
                     f = if magnitude > 0.0 { f * (cap / magnitude) } else { DVec3::ZERO };
                     h.vector = if kt > 0.0 { -(f + damping_force) / kt } else { DVec3::ZERO };
                 }
@@ -140,14 +146,22 @@ impl SpringStiffness {
 }
 
 /// One step of Walton's incremental-slip model; returns the updated spring force S (N).
+/// `spring` is |S| and the unit direction of S after its rotation into the tangent plane
+/// ([`rotate_into_plane`]).
 ///
 /// Steps (SPEC §2): T* follows N (T* = τ·N, [`TangentialHistory::turning_ratio`]); split Δs
 /// along and across S; detect a reversal (T* ← |S|); choose k_t on the loading or unloading
 /// branch; S += k_t·Δs_∥ + k_t0·Δs_⊥; if S passed through zero its direction flips (T* negated,
 /// now loading); cap |S| ≤ μN.
 #[inline]
-fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut TangentialHistory) -> DVec3 {
-    let (normal_force, slip, magnitude) = (input.normal_force, input.slip, input.spring_length);
+fn walton_spring(
+    kt0: f64,
+    friction: f64,
+    input: &TangentialInput,
+    (magnitude, spring_direction): (f64, DVec3),
+    h: &mut TangentialHistory,
+) -> DVec3 {
+    let (normal_force, slip) = (input.normal_force, input.slip);
     let cap = friction * normal_force;
     if cap <= 0.0 {
         *h = TangentialHistory::default();
@@ -156,7 +170,7 @@ fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut Tange
     let mut t_star = h.turning_ratio * normal_force;
 
     let direction = if magnitude > 0.0 {
-        input.spring_direction
+        spring_direction
     } else {
         let slip_length = slip.length();
         if slip_length == 0.0 {
@@ -192,9 +206,9 @@ fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut Tange
     }
     h.turning_ratio = t_star / normal_force;
     let mut spring = along * direction + kt0 * slip_across;
-    let new_magnitude = spring.length();
-    if new_magnitude > cap {
-        spring *= cap / new_magnitude;
+    // Compared squared: the square root only for a contact at gross slip.
+    if spring.length_squared() > cap * cap {
+        spring *= cap / spring.length();
     }
     h.vector = spring;
     spring
