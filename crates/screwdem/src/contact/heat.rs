@@ -38,7 +38,14 @@ impl HeatModel {
     #[inline]
     pub fn pair_conductance(&self, a: u16, b: u16, radius: f64) -> f64 {
         let (ka, kb) = (self.materials[a as usize].conductivity, self.materials[b as usize].conductivity);
-        let k = if ka + kb > 0.0 { 2.0 * ka * kb / (ka + kb) } else { 0.0 };
+        // The harmonic mean of one conductivity is that conductivity: no division.
+        let k = if ka == kb {
+            ka
+        } else if ka + kb > 0.0 {
+            2.0 * ka * kb / (ka + kb)
+        } else {
+            0.0
+        };
         2.0 * k * radius
     }
 
@@ -55,7 +62,8 @@ impl HeatModel {
         let overlap = ri + rj - d;
         match self.contact_radius {
             ContactRadius::Paper => {
-                let r = 2.0 * ri * rj / (ri + rj);
+                // R = 2·R*, which for equal spheres is their radius (no division).
+                let r = if ri == rj { ri } else { 2.0 * ri * rj / (ri + rj) };
                 (2.0 * overlap * r - overlap * overlap).max(0.0).sqrt()
             }
             ContactRadius::Intersection => {

@@ -64,9 +64,10 @@ impl NormalModel {
                 if overlap > *max_overlap {
                     *max_overlap = overlap;
                 }
+                // K2·(α − α0) written without the division in α0: K2·(α − α_max) + K1·α_max.
                 let k2 = unloading.k2(k1, *max_overlap);
-                let zero_force_overlap = *max_overlap * (1.0 - k1 / k2);
-                (k1 * overlap).min((k2 * (overlap - zero_force_overlap)).max(0.0))
+                let unloading_force = k2 * (overlap - *max_overlap) + k1 * *max_overlap;
+                (k1 * overlap).min(unloading_force.max(0.0))
             }
             NormalModel::Hertz { effective_modulus, beta } => {
                 let sqrt_ra = (r_eff * overlap).sqrt();
