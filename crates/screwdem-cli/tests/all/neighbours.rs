@@ -4,7 +4,7 @@ use proptest::array::uniform3;
 use proptest::prelude::*;
 use screwdem::DVec3;
 use screwdem::domain::Domain;
-use screwdem::neighbor::{Skins, brute_force_pairs, cell_list_pairs};
+use screwdem::neighbor::{CellGrid, Skins, brute_force_pairs, cell_list_pairs};
 
 /// A random neighbour-search problem.
 #[derive(Clone, Debug)]
@@ -66,13 +66,32 @@ proptest! {
 
     /// `cell_list_pairs` returns exactly the pairs (i < j, each once) whose minimum-image centre
     /// distance is below R_i + R_j + (s_i + s_j)/2, in order of i and then j, i.e. the same
-    /// sorted list as `brute_force_pairs`.
+    /// sorted list as `brute_force_pairs`; with the points in random order and with them sorted
+    /// by cell (as after a re-sort, where the search skips the lower-numbered cells).
     #[test]
     fn cell_list_equals_brute_force(problem in problem()) {
         let Problem { positions, radii, skin, fast_skin, is_fast, domain } = &problem;
-        let skins = Skins { slow: *skin, fast: *fast_skin, is_fast };
-        let cells = cell_list_pairs(positions, radii, &skins, domain);
-        let mut oracle = brute_force_pairs(positions, radii, &skins, domain);
+        search_equals_brute_force(positions, radii, &Skins { slow: *skin, fast: *fast_skin, is_fast }, domain)?;
+        let r_max = radii.iter().copied().fold(0.0, f64::max);
+        let order = CellGrid::build(positions, 2.0 * r_max + skin, domain).order;
+        let positions: Vec<DVec3> = order.iter().map(|&k| positions[k as usize]).collect();
+        let radii: Vec<f64> = order.iter().map(|&k| radii[k as usize]).collect();
+        let is_fast: Vec<bool> = order.iter().map(|&k| is_fast[k as usize]).collect();
+        let regrid = CellGrid::build(&positions, 2.0 * r_max + skin, domain).order;
+        prop_assert!(regrid.iter().enumerate().all(|(k, &s)| s as usize == k), "sorted points keep their order");
+        search_equals_brute_force(&positions, &radii, &Skins { slow: *skin, fast: *fast_skin, is_fast: &is_fast }, domain)?;
+    }
+}
+
+fn search_equals_brute_force(
+    positions: &[DVec3],
+    radii: &[f64],
+    skins: &Skins,
+    domain: &Domain,
+) -> Result<(), TestCaseError> {
+    {
+        let cells = cell_list_pairs(positions, radii, skins, domain);
+        let mut oracle = brute_force_pairs(positions, radii, skins, domain);
         prop_assert!(cells.iter().all(|&(i, j)| i < j), "pairs must be ordered i < j");
         prop_assert!(cells.is_sorted(), "pairs must come in order of i, then j");
         let mut unique = cells.clone();
@@ -81,6 +100,7 @@ proptest! {
         oracle.sort_unstable();
         prop_assert_eq!(cells, oracle);
     }
+    Ok(())
 }
 
 /// Contact counts on a known configuration: a 3×3×3 simple-cubic block of frozen spheres,

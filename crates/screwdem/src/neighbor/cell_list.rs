@@ -220,6 +220,10 @@ pub fn pairs_from_grid(
     let n = positions.len();
     let r_max = radii.iter().copied().fold(0.0, f64::max);
     let fast_reach = grid.reach(2.0 * r_max + skins.fast);
+    // Right after a re-sort the slots are in cell order: every particle of a lower-numbered cell
+    // then has a lower slot, so a slow particle skips those cells of its stencil (their pairs
+    // with it are found from the other side), about half the members it would scan.
+    let in_cell_order = grid.order.iter().enumerate().all(|(k, &s)| s as usize == k);
     let near = |i: usize, j: usize| {
         let cutoff = radii[i] + radii[j] + 0.5 * (skins.of(i) + skins.of(j));
         domain.minimum_image(positions[i] - positions[j]).length_squared() < cutoff * cutoff
@@ -256,6 +260,9 @@ pub fn pairs_from_grid(
                 }
                 found.clear();
                 for &c in &stencil {
+                    if in_cell_order && c < cell {
+                        continue;
+                    }
                     let members = &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
                     for &j in members {
                         let j = j as usize;
