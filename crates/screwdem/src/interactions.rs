@@ -240,14 +240,26 @@ impl PairContacts {
     /// Histories of the touching pairs, keyed by ids, seen from the lower id ([`SavedPair`]) and
     /// sorted by key.
     pub fn saved(&self, ids: &[ParticleId]) -> Vec<SavedPair> {
-        let mut saved: Vec<SavedPair> = self
-            .ends()
-            .filter_map(|(k, i, j)| {
-                let (x, y) = (ids[i], ids[j]);
-                let history = oriented(*self.history_with_i(k, i)?, x, y);
-                Some(SavedPair { a: x.min(y), b: x.max(y), history })
+        // Block by block in parallel, each from its own pool.
+        let per_block: Vec<Vec<SavedPair>> = (0..self.pools.len())
+            .into_par_iter()
+            .map(|b| {
+                let pool = &self.pools[b];
+                let mut out = Vec::with_capacity(pool.live());
+                for i in self.block_start[b] as usize..self.block_start[b + 1] as usize {
+                    for k in self.first[i] as usize..self.first[i + 1] as usize {
+                        let c = self.contact[k];
+                        if c == NOT_TOUCHING {
+                            continue;
+                        }
+                        let (x, y) = (ids[i], ids[self.j[k] as usize]);
+                        out.push(SavedPair { a: x.min(y), b: x.max(y), history: oriented(*pool.get(c), x, y) });
+                    }
+                }
+                out
             })
             .collect();
+        let mut saved = per_block.concat();
         // Keys are unique, so the parallel sort gives the one order whatever the thread count.
         saved.par_sort_unstable_by_key(|s| (s.a, s.b));
         saved
