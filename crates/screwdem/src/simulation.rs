@@ -485,42 +485,54 @@ impl Simulation {
             temperature,
             ..
         } = &mut self.particles;
+        // Pieces of `CHUNK` slots in parallel, each a plain loop (so that the per-particle work
+        // is compiled inline into it, whatever the compiler decides for closures), scanned into
+        // one `MotionScan` per piece and joined in slot order.
+        const CHUNK: usize = 1024;
         force
-            .par_iter_mut()
-            .zip(torque.par_iter_mut())
-            .zip(velocity.par_iter_mut())
-            .zip(angular_velocity.par_iter_mut())
-            .zip(position.par_iter_mut())
-            .zip(temperature.par_iter_mut())
+            .par_chunks_mut(CHUNK)
+            .zip(torque.par_chunks_mut(CHUNK))
+            .zip(velocity.par_chunks_mut(CHUNK))
+            .zip(angular_velocity.par_chunks_mut(CHUNK))
+            .zip(position.par_chunks_mut(CHUNK))
+            .zip(temperature.par_chunks_mut(CHUNK))
             .enumerate()
-            .with_min_len(512)
-            .fold(MotionScan::default, |mut scan, (s, (((((f, tq), v), w), x), temp))| {
-                let (fp, tp, qp) = pairs.gather(s);
-                let (fw, tw, qw) = walls.gather(s);
-                *f = fp + fw + mass[s] * gravity;
-                *tq = tp + tw;
-                if let Some(inv_c) = &inverse_heat_capacity {
-                    // m·c_p·dT/dt = Σ q (explicit Euler, every step).
-                    *temp += (qp + qw) * dt * inv_c[material[s] as usize] / mass[s];
-                }
-                if !frozen[s] {
-                    *v += *f * (dt / mass[s]);
-                    *x += *v * dt;
-                    *w += *tq * (dt / inertia[s]);
-                }
-                if !sinks.is_empty()
-                    && let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(*x)))
-                {
-                    scan.flagged.push((s, Removal::Sink(k)));
-                } else if interior.escaped(*x) {
-                    scan.flagged.push((s, Removal::Escaped));
-                }
-                if s < reference.len() {
-                    // One test for all nine: a sum with an infinite or NaN term is not finite.
-                    let finite = (*x + *v + *w).is_finite();
-                    let d = if finite { (*x - reference[s]).length_squared() } else { f64::INFINITY };
-                    let class = usize::from(fast.get(s).copied().unwrap_or(false));
-                    scan.max_disp_sq[class] = scan.max_disp_sq[class].max(d);
+            .map(|(chunk, (((((force, torque), velocity), angular_velocity), position), temperature))| {
+                let mut scan = MotionScan::default();
+                let slots = (chunk * CHUNK..).zip(force.iter_mut().zip(torque.iter_mut())).zip(
+                    velocity
+                        .iter_mut()
+                        .zip(angular_velocity.iter_mut())
+                        .zip(position.iter_mut().zip(temperature.iter_mut())),
+                );
+                for ((s, (f, tq)), ((v, w), (x, temp))) in slots {
+                    let (fp, tp, qp) = pairs.gather(s);
+                    let (fw, tw, qw) = walls.gather(s);
+                    *f = fp + fw + mass[s] * gravity;
+                    *tq = tp + tw;
+                    if let Some(inv_c) = &inverse_heat_capacity {
+                        // m·c_p·dT/dt = Σ q (explicit Euler, every step).
+                        *temp += (qp + qw) * dt * inv_c[material[s] as usize] / mass[s];
+                    }
+                    if !frozen[s] {
+                        *v += *f * (dt / mass[s]);
+                        *x += *v * dt;
+                        *w += *tq * (dt / inertia[s]);
+                    }
+                    if !sinks.is_empty()
+                        && let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(*x)))
+                    {
+                        scan.flagged.push((s, Removal::Sink(k)));
+                    } else if interior.escaped(*x) {
+                        scan.flagged.push((s, Removal::Escaped));
+                    }
+                    if s < reference.len() {
+                        // One test for all nine: a sum with an infinite or NaN term is not finite.
+                        let finite = (*x + *v + *w).is_finite();
+                        let d = if finite { (*x - reference[s]).length_squared() } else { f64::INFINITY };
+                        let class = usize::from(fast.get(s).copied().unwrap_or(false));
+                        scan.max_disp_sq[class] = scan.max_disp_sq[class].max(d);
+                    }
                 }
                 scan
             })

@@ -102,9 +102,22 @@ impl CellGrid {
     fn coords(&self, p: DVec3) -> [usize; 3] {
         let mut c = [0usize; 3];
         for a in 0..3 {
-            let k = ((p[a] - self.origin[a]) / self.cell_size[a]).floor();
-            let k = if self.periodic[a] { k.rem_euclid(self.dims[a] as f64) } else { k };
-            c[a] = (k.max(0.0) as usize).min(self.dims[a] - 1);
+            let t = (p[a] - self.origin[a]) / self.cell_size[a];
+            // ⌊t⌋ in integers: `f64::floor` and `f64::rem_euclid` are library calls on the
+            // x86-64 baseline, which has no rounding instruction. `as` saturates (NaN gives 0),
+            // and the clamp below keeps any such cell inside the grid. Positions lie at most a
+            // skin outside a periodic box, one cell: the integer division of `rem_euclid` (tens
+            // of cycles) is left for the rest.
+            let truncated = t as i64;
+            let k = truncated - i64::from((truncated as f64) > t);
+            let n = self.dims[a] as i64;
+            let k = match k {
+                _ if !self.periodic[a] || (0..n).contains(&k) => k,
+                _ if (-n..0).contains(&k) => k + n,
+                _ if (n..2 * n).contains(&k) => k - n,
+                _ => k.rem_euclid(n),
+            };
+            c[a] = k.clamp(0, n - 1) as usize;
         }
         c
     }
@@ -121,6 +134,19 @@ impl CellGrid {
         let x = cell % self.dims[0];
         let y = (cell / self.dims[0]) % self.dims[1];
         let z = cell / (self.dims[0] * self.dims[1]);
+        let interior = |v: usize, a: usize| v >= 1 && v + 1 < self.dims[a];
+        if reach == 1 && interior(x, 0) && interior(y, 1) && interior(z, 2) {
+            // Away from every face the 27 neighbours are the cell plus fixed offsets (in the
+            // order of the loops below).
+            let (nx, ny) = (self.dims[0] as isize, self.dims[1] as isize);
+            for dz in -1..=1 {
+                for dy in -1..=1 {
+                    let row = cell as isize + (dz * ny + dy) * nx;
+                    out.extend((row - 1..=row + 1).map(|c| c as usize));
+                }
+            }
+            return;
+        }
         // Wrapping can only list a cell twice along a periodic axis of fewer than 2·reach + 1
         // cells.
         let may_repeat = (0..3).any(|a| self.periodic[a] && (self.dims[a] as isize) < 2 * reach + 1);
