@@ -45,6 +45,18 @@ impl Domain {
         d
     }
 
+    /// [`Domain::minimum_image`] worked out once for many separations: see [`Images`].
+    pub fn images(&self) -> Images {
+        let (mut half, mut length) = (DVec3::INFINITY, DVec3::ZERO);
+        if let Some((lo, hi)) = self.bounds {
+            for a in (0..3).filter(|&a| self.periodic[a]) {
+                length[a] = hi[a] - lo[a];
+                half[a] = 0.5 * length[a];
+            }
+        }
+        Images { half, length }
+    }
+
     /// Maps a position into the box along the periodic axes.
     #[inline]
     pub fn wrap(&self, mut p: DVec3) -> DVec3 {
@@ -75,6 +87,26 @@ impl Domain {
     }
 }
 
+/// The minimum-image reduction of [`Domain::minimum_image`], without branches: along a periodic
+/// axis of length L a component beyond ±L/2 is shifted by ∓L; along the others the bound is
+/// infinite and the shift zero, so every axis takes the same two compares and selects. The
+/// results are those of `minimum_image`, bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Images {
+    half: DVec3,
+    length: DVec3,
+}
+
+impl Images {
+    /// The separation `d` reduced to its nearest periodic image (valid as for
+    /// [`Domain::minimum_image`]).
+    #[inline(always)]
+    pub fn nearest(&self, d: DVec3) -> DVec3 {
+        let above = DVec3::select(d.cmpgt(self.half), d - self.length, d);
+        DVec3::select(d.cmplt(-self.half), d + self.length, above)
+    }
+}
+
 /// See [`Domain::interior`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Interior {
@@ -88,5 +120,37 @@ impl Interior {
     #[inline]
     pub fn escaped(&self, p: DVec3) -> bool {
         !(p.cmpge(self.lo) & p.cmple(self.hi)).all() || !p.is_finite()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Domain;
+    use glam::DVec3;
+
+    /// `Images::nearest` gives `Domain::minimum_image`'s vector bit for bit, for every
+    /// combination of periodic axes, bounded and unbounded, over separations up to a box length
+    /// plus half of one.
+    #[test]
+    fn branch_free_images_match_the_minimum_image() {
+        let (lo, hi) = (DVec3::new(-0.3, 0.1, 2.0), DVec3::new(0.9, 0.6, 2.25));
+        let len = hi - lo;
+        for mask in 0..8u8 {
+            let periodic = [mask & 1 != 0, mask & 2 != 0, mask & 4 != 0];
+            for bounds in [Some((lo, hi)), None] {
+                if bounds.is_none() && mask != 0 {
+                    continue;
+                }
+                let domain = Domain { bounds, periodic };
+                let images = domain.images();
+                for k in 0..4000 {
+                    let t = k as f64;
+                    let f = DVec3::new((0.37 * t).sin(), (1.91 * t + 0.5).cos(), (2.3 * t).sin());
+                    let d = f * len * 1.49;
+                    let (a, b) = (domain.minimum_image(d), images.nearest(d));
+                    assert_eq!(a.to_array().map(f64::to_bits), b.to_array().map(f64::to_bits), "{periodic:?} d = {d}");
+                }
+            }
+        }
     }
 }

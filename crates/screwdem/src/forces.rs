@@ -5,7 +5,7 @@
 
 use crate::contact::heat::HeatModel;
 use crate::contact::{ContactPoint, LawTable};
-use crate::domain::Domain;
+use crate::domain::{Domain, Images};
 use crate::interactions::{
     ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PairContacts, PairSum, WallContacts, WallOutput, pair_phases,
 };
@@ -115,6 +115,7 @@ pub fn pair_forces(
         block_sums.push(s);
     }
     let (j, first, block_start) = (&j[..], &first[..], &block_start[..]);
+    let images = domain.images();
     for phase in pair_phases(count) {
         // Every block of a phase takes its own sums and the next block's: the phases are built
         // so that none is taken twice.
@@ -131,7 +132,7 @@ pub fn pair_forces(
                 BlockJob { start: block_start[b] as usize, pool, contacts, sums, next }
             })
             .collect();
-        jobs.into_par_iter().for_each(|job| evaluate_block(job, p, j, first, laws, domain, dt, heat));
+        jobs.into_par_iter().for_each(|job| evaluate_block(job, p, j, first, laws, &images, dt, heat));
     }
 }
 
@@ -143,7 +144,7 @@ fn evaluate_block(
     j: &[u32],
     first: &[u32],
     laws: &LawTable,
-    domain: &Domain,
+    images: &Images,
     dt: f64,
     heat: Option<&HeatModel>,
 ) {
@@ -156,7 +157,7 @@ fn evaluate_block(
         let pairs = first[a] as usize..first[a + 1] as usize;
         for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
             let b = b as usize;
-            let Some((o, torque_i)) = evaluate_pair(&body_i, p, b, laws, domain, dt, heat, pool, &mut contacts[local])
+            let Some((o, torque_i)) = evaluate_pair(&body_i, p, b, laws, images, dt, heat, pool, &mut contacts[local])
             else {
                 continue;
             };
@@ -189,13 +190,13 @@ fn evaluate_pair(
     p: &Particles,
     b: usize,
     laws: &LawTable,
-    domain: &Domain,
+    images: &Images,
     dt: f64,
     heat: Option<&HeatModel>,
     pool: &mut ContactPool,
     contact: &mut u32,
 ) -> Option<(PairShare, DVec3)> {
-    let d = domain.minimum_image(i.position - p.position[b]);
+    let d = images.nearest(i.position - p.position[b]);
     let radius_sum = i.radius + p.radius[b];
     let dist_sq = d.length_squared();
     if dist_sq >= radius_sum * radius_sum {

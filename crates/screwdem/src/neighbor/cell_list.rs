@@ -246,13 +246,14 @@ pub fn pairs_from_grid(
     let n = positions.len();
     let r_max = radii.iter().copied().fold(0.0, f64::max);
     let fast_reach = grid.reach(2.0 * r_max + skins.fast);
+    let images = domain.images();
     // Right after a re-sort the slots are in cell order: every particle of a lower-numbered cell
     // then has a lower slot, so a slow particle skips those cells of its stencil (their pairs
     // with it are found from the other side), about half the members it would scan.
     let in_cell_order = grid.order.iter().enumerate().all(|(k, &s)| s as usize == k);
     let near = |i: usize, j: usize| {
         let cutoff = radii[i] + radii[j] + 0.5 * (skins.of(i) + skins.of(j));
-        domain.minimum_image(positions[i] - positions[j]).length_squared() < cutoff * cutoff
+        images.nearest(positions[i] - positions[j]).length_squared() < cutoff * cutoff
     };
     // Per chunk: the pairs of its slow particles (in order) and those its fast ones found.
     type ChunkPairs = (Vec<(u32, u32)>, Vec<(u32, u32)>);
@@ -297,7 +298,7 @@ pub fn pairs_from_grid(
                         }
                         // Both slow: (s_i + s_j)/2 is the slow skin itself.
                         let cutoff = radii[i] + radii[j] + skins.slow;
-                        if domain.minimum_image(positions[i] - positions[j]).length_squared() < cutoff * cutoff {
+                        if images.nearest(positions[i] - positions[j]).length_squared() < cutoff * cutoff {
                             found.push(j as u32);
                         }
                     }
