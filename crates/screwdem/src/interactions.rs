@@ -72,11 +72,19 @@ fn ring_distance(owner: u32, partner: u32, n: u32) -> u32 {
     if partner >= owner { partner - owner } else { partner + n - owner }
 }
 
-/// The block starts for `n` slots whose pairs reach at most `reach` slots ahead: as many blocks
-/// as fit with at least `max(reach, MIN_PAIR_BLOCK)` slots each (one at least), of near-equal
-/// lengths. `starts` gets one entry per block and one more (`n`).
+/// The block starts for `n` slots whose pairs reach at most `reach` slots ahead: blocks of at
+/// least `max(reach, MIN_PAIR_BLOCK)` slots each, of near-equal lengths, as many as fit rounded
+/// down to a multiple of four once four fit (one at least). `starts` gets one entry per block and
+/// one more (`n`).
+///
+/// Why a multiple of four: the blocks run in two phases of half the blocks each
+/// ([`pair_phases`]), so every phase then splits evenly over two or four threads, and no block
+/// is left to a third phase of its own, run on one thread while the others wait (with 13
+/// blocks, two threads took 3 + 3 + 1 block-times where 12 longer blocks take 6 × 13/12).
+/// The count depends on the pair list only, never on the thread count.
 fn block_starts(starts: &mut Vec<u32>, n: usize, reach: usize) {
-    let count = (n / reach.max(MIN_PAIR_BLOCK)).max(1);
+    let fit = (n / reach.max(MIN_PAIR_BLOCK)).max(1);
+    let count = if fit >= 4 { fit - fit % 4 } else { fit };
     starts.clear();
     starts.extend((0..=count).map(|b| (b as u64 * n as u64 / count as u64) as u32));
 }
@@ -603,6 +611,24 @@ mod tests {
                 let (bi, bj) = (contacts.block_of(i), contacts.block_of(j));
                 assert!(bj == bi || bj == (bi + 1) % count, "{name}: pair {k} ({i}, {j}) in blocks {bi}, {bj}");
             }
+        }
+    }
+
+    /// Blocks come in multiples of four once four fit, each still at least the reach long, and
+    /// cover the slots exactly.
+    #[test]
+    fn block_counts_are_multiples_of_four_once_four_fit() {
+        let mut starts = Vec::new();
+        for (n, reach, expected) in
+            [(21_398, 1_216, 16), (21_398, 1_562, 12), (21_419, 879, 24), (200, 10, 1), (1_100, 300, 3), (2_000, 0, 4)]
+        {
+            block_starts(&mut starts, n, reach);
+            assert_eq!(starts.len() - 1, expected, "n {n}, reach {reach}");
+            assert_eq!((starts[0], *starts.last().unwrap()), (0, n as u32));
+            assert!(
+                starts.windows(2).all(|w| (w[1] - w[0]) as usize >= reach.max(MIN_PAIR_BLOCK).min(n)),
+                "n {n}, reach {reach}"
+            );
         }
     }
 

@@ -510,12 +510,13 @@ impl Simulation {
                     let (fw, tw, qw) = walls.gather(s);
                     *f = fp + fw + mass[s] * gravity;
                     *tq = tp + tw;
+                    let dt_over_mass = dt / mass[s];
                     if let Some(inv_c) = &inverse_heat_capacity {
                         // m·c_p·dT/dt = Σ q (explicit Euler, every step).
-                        *temp += (qp + qw) * dt * inv_c[material[s] as usize] / mass[s];
+                        *temp += (qp + qw) * dt_over_mass * inv_c[material[s] as usize];
                     }
                     if !frozen[s] {
-                        *v += *f * (dt / mass[s]);
+                        *v += *f * dt_over_mass;
                         *x += *v * dt;
                         *w += *tq * (dt / inertia[s]);
                     }
