@@ -7,7 +7,8 @@ use crate::contact::heat::HeatModel;
 use crate::contact::{ContactPoint, LawTable};
 use crate::domain::{Domain, Images};
 use crate::interactions::{
-    ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PairContacts, PairSum, WallContacts, WallOutput, pair_phases,
+    ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PairContacts, PairSum, WallContacts, WallOutput, block_pieces,
+    pair_phases,
 };
 use crate::particles::Particles;
 use crate::walls::{Wall, WallPose};
@@ -105,12 +106,10 @@ pub fn pair_forces(
     // Each block's contacts and sums, taken by the jobs of its phase.
     let mut own: Vec<Option<(&mut ContactPool, &mut [u32])>> = Vec::with_capacity(count);
     let mut block_sums: Vec<&mut [PairSum]> = Vec::with_capacity(count);
-    let (mut contacts, mut rest) = (&mut contact[..], &mut sums[..]);
-    for (pool, w) in pools.iter_mut().zip(block_start.windows(2)) {
-        let (start, end) = (w[0] as usize, w[1] as usize);
-        let (c, c_rest) = std::mem::take(&mut contacts).split_at_mut((first[end] - first[start]) as usize);
-        let (s, s_rest) = std::mem::take(&mut rest).split_at_mut(end - start);
-        (contacts, rest) = (c_rest, s_rest);
+    let mut rest = &mut sums[..];
+    for (pool, (slots, c)) in pools.iter_mut().zip(block_pieces(block_start, first, contact)) {
+        let (s, s_rest) = std::mem::take(&mut rest).split_at_mut(slots.len());
+        rest = s_rest;
         own.push(Some((pool, c)));
         block_sums.push(s);
     }

@@ -89,6 +89,22 @@ fn block_starts(starts: &mut Vec<u32>, n: usize, reach: usize) {
     starts.extend((0..=count).map(|b| (b as u64 * n as u64 / count as u64) as u32));
 }
 
+/// Each block's slots (as body i), with its pairs' piece of the per-pair `contacts` (pairs of
+/// slot s are `first[s]..first[s + 1]`; the blocks start at `block_start`, one entry more).
+pub fn block_pieces<'a>(
+    block_start: &'a [u32],
+    first: &'a [u32],
+    mut contacts: &'a mut [u32],
+) -> impl Iterator<Item = (std::ops::Range<usize>, &'a mut [u32])> + 'a {
+    block_start.windows(2).map(move |w| {
+        let slots = w[0] as usize..w[1] as usize;
+        let (piece, rest) =
+            std::mem::take(&mut contacts).split_at_mut((first[slots.end] - first[slots.start]) as usize);
+        contacts = rest;
+        (slots, piece)
+    })
+}
+
 /// The phases of the pair evaluation over `count` blocks: the blocks of one phase run in
 /// parallel, and each writes only into itself and the next block around the ring, so no two
 /// blocks of a phase write into the same block. Even blocks, then odd ones; with an odd count
@@ -315,16 +331,9 @@ impl PairContacts {
         self.contact.clear();
         self.contact.resize(pairs.len(), NOT_TOUCHING);
         let (first, j) = (&self.first, &self.j);
-        let mut rest = &mut self.contact[..];
-        let mut blocks = Vec::with_capacity(count);
-        for (pool, w) in self.pools.iter_mut().zip(self.block_start.windows(2)) {
-            let slots = w[0] as usize..w[1] as usize;
-            let (contact, tail) =
-                std::mem::take(&mut rest).split_at_mut((first[slots.end] - first[slots.start]) as usize);
-            rest = tail;
-            blocks.push((pool, contact, slots));
-        }
-        blocks.into_par_iter().for_each(|(pool, contact, slots)| {
+        let blocks: Vec<_> =
+            self.pools.iter_mut().zip(block_pieces(&self.block_start, first, &mut self.contact)).collect();
+        blocks.into_par_iter().for_each(|(pool, (slots, contact))| {
             let carried =
                 slots.flat_map(|i| (first[i] as usize..first[i + 1] as usize).map(move |k| history_of(i, j[k])));
             pool.refill(contact, carried);
