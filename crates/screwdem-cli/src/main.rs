@@ -178,7 +178,9 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
         /// Reuse cases that an earlier invocation finished in the same --out with the same version
-        /// and overrides (to run the long suite in pieces, or to redo the report).
+        /// and overrides, or that were finished by hand with `screwdem resume` to the case's
+        /// duration (to run the long suite in pieces, or to redo the report); resume unfinished
+        /// ones from their last checkpoint.
         #[arg(long)]
         reuse: bool,
         /// Run nothing: write the report from the cases already finished in --out (implies

@@ -11,7 +11,7 @@ use screwdem::measure::plug_flow::{PlugFlowInput, darnell_mol};
 use screwdem::measure::rtd::{Rtd, distance_to, perfect_mixing};
 use screwdem_io::chart::{BarChart, BarGroup, Curve, LinePlot, SeriesLabelPosition, Style, write_png_svg};
 use screwdem_io::output::read_numbers;
-use screwdem_io::run::{Progress, RunError, RunOptions, resume, run};
+use screwdem_io::run::{Progress, RunError, RunOptions, resume, run, step_count};
 use screwdem_io::scenario::{Scenario, apply_overrides};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -359,9 +359,9 @@ impl Ctx {
         let text = apply_overrides(name, base, sets).map_err(|e| format!("`{}`: {}", e.key, e.message));
         if self.reuse
             && let Ok(text) = &text
-            && let Some(v) = reusable(&dir, &stamp, text)
+            && let Some((v, how)) = reusable(name, &dir, &stamp, text)
         {
-            eprintln!("validate: case `{name}` reused from {}", dir.display());
+            eprintln!("validate: case `{name}` reused from {}{how}", dir.display());
             self.cases.push(CaseRecord {
                 name: name.to_string(),
                 sets: sets.to_vec(),
@@ -452,15 +452,29 @@ impl Ctx {
     }
 }
 
-/// The summary of a finished case in `dir` that ran with exactly `stamp` (same version, case
-/// and overrides) and exactly the scenario `text` (a suite scenario edited within a version is
-/// a different case), for `--reuse`.
-fn reusable(dir: &Path, stamp: &Value, text: &str) -> Option<Value> {
-    let recorded: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("validate-case.json")).ok()?).ok()?;
-    if &recorded != stamp || !ran_scenario(dir, text) {
+/// The summary of a finished case `name` in `dir`, for `--reuse`, with how it was found (a
+/// note for the log): a run of exactly the scenario `text` (a suite scenario edited within a
+/// version is a different case) that either
+/// - the suite finished itself, with exactly `stamp` (same version, case and overrides), or
+/// - was finished by hand, as an interrupted case's message suggests (`screwdem resume DIR`,
+///   which writes no stamp): it is taken when this version wrote it, it ran all the steps of
+///   the case's duration (a resume to a shorter `--duration` is not the case) and lost no
+///   pellet (a case that lost some is run again, as when the suite finishes it).
+fn reusable(name: &str, dir: &Path, stamp: &Value, text: &str) -> Option<(Value, &'static str)> {
+    if !ran_scenario(dir, text) {
         return None;
     }
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).ok()?).ok()
+    let read =
+        |file: &str| -> Option<Value> { serde_json::from_str(&std::fs::read_to_string(dir.join(file)).ok()?).ok() };
+    let summary = read("summary.json")?;
+    if let Some(recorded) = read("validate-case.json") {
+        return (&recorded == stamp).then_some((summary, ""));
+    }
+    let scenario = Scenario::parse(name, text).ok()?;
+    let version = read("manifest.json")?.get("version")?.as_str()? == env!("CARGO_PKG_VERSION");
+    let all_steps = summary.get("steps")?.as_u64()? == step_count(scenario.duration, scenario.settings.dt);
+    let none_lost = summary.pointer("/particles/lost")?.as_u64()? == 0;
+    (version && all_steps && none_lost).then_some((summary, " (finished outside the suite, by `screwdem resume`)"))
 }
 
 /// Whether the run in `dir` was made from exactly the scenario `text` (its `scenario.toml`).

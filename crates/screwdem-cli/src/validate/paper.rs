@@ -19,6 +19,11 @@ pub(super) fn duration_for(rpm: f64) -> f64 {
     }
 }
 
+/// The name of [`paper_case`]'s case (its run folder): `open-100`, `restricted-100-gap-3.5mm`.
+fn paper_case_name(exit: &str, rpm: f64, tag: &str) -> String {
+    format!("{exit}-{rpm}{}{tag}", if tag.is_empty() { "" } else { "-" })
+}
+
 /// Runs (once) the paper's machine with `exit` ("open" or "restricted") at `rpm`; `tag` and
 /// `extra` make variants. Returns (case name, summary).
 pub(super) fn paper_case(
@@ -28,7 +33,7 @@ pub(super) fn paper_case(
     tag: &str,
     extra: &[String],
 ) -> Result<(String, Value), String> {
-    let name = format!("{exit}-{rpm}{}{tag}", if tag.is_empty() { "" } else { "-" });
+    let name = paper_case_name(exit, rpm, tag);
     let base = if exit == "open" { OPEN } else { RESTRICTED };
     let duration = duration_for(rpm);
     let from = (duration * 0.3).min(6.0);
@@ -832,11 +837,20 @@ pub(super) fn check_sensitivity(ctx: &mut Ctx) -> Result<Section, String> {
         ("open", "hopper-1D", vec!["extruder.hopper_height=0.0508".into()]),
     ];
     for (exit, tag, extra) in variants {
-        let Ok((name, v)) = paper_case(ctx, exit, 100.0, tag, &extra) else { continue };
+        let role = if tag.is_empty() { "default" } else { "variant" };
+        let (name, v) = match paper_case(ctx, exit, 100.0, tag, &extra) {
+            Ok(case) => case,
+            Err(e) => {
+                // Not run (yet): a not-measured row saying why, so a report of the suite run in
+                // pieces shows which variants are missing.
+                s.rows.push(Row::new(paper_case_name(exit, 100.0, tag), role, "this suite").ours(e));
+                continue;
+            }
+        };
         s.runs.push(name.clone());
         let f = figures(&v);
         s.rows.push(
-            Row::new(name.clone(), if tag.is_empty() { "default" } else { "variant" }, "this suite")
+            Row::new(name.clone(), role, "this suite")
                 .ours(format!(
                     "G {} kg/h, peak p(5 D) {} kPa, coordination {}",
                     opt(f.throughput, 1),
@@ -897,7 +911,18 @@ fn tangential_stiffness_rows(ctx: &mut Ctx, s: &mut Section) {
             (name, *label, v)
         })
         .collect();
-    let (Ok(base), Ok(seed)) = (base, seed) else { return };
+    let row = |name: &str, label: &str| {
+        Row::new(format!("{name}: tangential stiffness kt0 = {label}"), "variant of `screw-section`", "this suite")
+    };
+    // A case not run (yet) gives a not-measured row saying why.
+    let (base, seed) = match (base, seed) {
+        (Ok(base), Ok(seed)) => (base, seed),
+        (base, seed) => {
+            let why = base.err().or(seed.err()).unwrap_or_default();
+            s.rows.extend(variants.iter().map(|(name, label, _)| row(name, label).ours(why.clone())));
+            return;
+        }
+    };
     let (fb, fs) = (figures(&base), figures(&seed));
     let items: [(&str, Getter, usize); 4] = [
         ("cross-channel V_x/V_b (lab)", |f| f.cross_lab, 3),
@@ -906,7 +931,13 @@ fn tangential_stiffness_rows(ctx: &mut Ctx, s: &mut Section) {
         ("torque (N·m)", |f| f.torque, 4),
     ];
     for (name, label, v) in variants {
-        let Ok(v) = v else { continue };
+        let v = match v {
+            Ok(v) => v,
+            Err(e) => {
+                s.rows.push(row(&name, label).ours(e));
+                continue;
+            }
+        };
         s.runs.push(name.clone());
         let fv = figures(&v);
         let text = |f: &dyn Fn(Getter, usize) -> String| {
@@ -920,7 +951,7 @@ fn tangential_stiffness_rows(ctx: &mut Ctx, s: &mut Section) {
             get(a).zip(get(&fb)).map_or_else(|| "—".to_string(), |(a, b)| format!("{:+.*}", digits, a - b))
         };
         s.rows.push(
-            Row::new(format!("{name}: tangential stiffness kt0 = {label}"), "variant of `screw-section`", "this suite")
+            row(&name, label)
                 .ours(text(&|get, digits| opt(get(&fv), digits)))
                 .diff(format!(
                     "against kt0 = 0.70 K1: {}; seed 4 against seed 3: {}",

@@ -108,6 +108,34 @@ fn shortened_screw_section_runs_and_reports() {
     }
     assert!(out.join("runs/screw-section/validate-case.json").is_file());
 
+    // A case finished by hand (`screwdem resume DIR`, as an interrupted case's message says)
+    // has a summary but no completion stamp: it is taken when it ran all the case's steps and
+    // lost no pellet, and not when it stopped short (a resume to a shorter --duration) or lost
+    // pellets. --report-only runs nothing, so a case not taken reads as not run.
+    std::fs::remove_file(out.join("runs/screw-section/validate-case.json")).unwrap();
+    let summary_path = out.join("runs/screw-section/summary.json");
+    let summary_text = std::fs::read_to_string(&summary_path).unwrap();
+    let report_only = [&["--report-only"][..], &SHORT].concat();
+    let o = section(&report_only);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("case `screw-section` reused") && stderr.contains("finished outside the suite"),
+        "{stderr}"
+    );
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    assert_eq!(md.lines().filter(|l| l.starts_with("| screw-section |")).count(), rows, "{md}");
+    for (pointer, value) in [("/steps", resumed["steps"].as_u64().unwrap() - 1), ("/particles/lost", 1)] {
+        let mut edited = resumed.clone();
+        *edited.pointer_mut(pointer).unwrap() = value.into();
+        std::fs::write(&summary_path, edited.to_string()).unwrap();
+        let o = section(&report_only);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+        assert!(md.contains("case `screw-section` has not been run (--report-only"), "{pointer} = {value}: {md}");
+    }
+    std::fs::write(&summary_path, summary_text).unwrap();
+
     // --case runs only the named case: the time-step check takes the finished section, runs the
     // other seed and leaves the halved-dt case not run.
     let numerics = |extra: &[&str]| {
@@ -130,6 +158,26 @@ fn shortened_screw_section_runs_and_reports() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("`no-such-case`") && stderr.contains("screw-section-dt-half"), "{stderr}");
+}
+
+/// A check whose cases have not run gives a not-measured row for each, saying why: the full
+/// suite's `sensitivity` check under --report-only with nothing run (seven whole-machine cases
+/// and the two tangential-stiffness sections).
+#[test]
+fn report_only_names_every_case_not_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v");
+    let o = screwdem(&["validate", "--only", "sensitivity", "--report-only", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    let not_run: Vec<&str> = md
+        .lines()
+        .filter(|l| l.contains("has not been run (--report-only") && l.ends_with("**not-measured** |"))
+        .collect();
+    assert_eq!(not_run.len(), 9, "{md}");
+    for case in ["restricted-100-gap-5.5mm", "open-100-hopper-1D", "screw-section-kt0-107", "screw-section-kt0-375"] {
+        assert!(not_run.iter().any(|l| l.starts_with(&format!("| {case}"))), "{case}: {md}");
+    }
 }
 
 /// An unknown check and a missing --out are usage errors (exit 2).
