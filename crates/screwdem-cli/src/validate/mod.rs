@@ -311,11 +311,14 @@ pub fn check_names() -> Vec<&'static str> {
     CHECKS.iter().map(|c| c.name).collect()
 }
 
-/// A finished case.
+/// A case the suite asked for: run (or resumed) by this invocation, or reused.
 struct CaseRecord {
     name: String,
     sets: Vec<String>,
+    /// This invocation's wall time for the case (s): zero when reused. The report gives a
+    /// finished case's own wall time from its summary instead, all of its pieces included.
     wall_s: f64,
+    reused: bool,
     summary: Option<Value>,
     error: Option<String>,
 }
@@ -366,6 +369,7 @@ impl Ctx {
                 name: name.to_string(),
                 sets: sets.to_vec(),
                 wall_s: 0.0,
+                reused: true,
                 summary: Some(v.clone()),
                 error: None,
             });
@@ -429,6 +433,7 @@ impl Ctx {
             name: name.to_string(),
             sets: sets.to_vec(),
             wall_s,
+            reused: false,
             summary: result.as_ref().ok().cloned(),
             error: result.as_ref().err().cloned(),
         });

@@ -100,18 +100,16 @@ impl Report<'_> {
         }
         let _ = writeln!(
             md,
-            "\n## Runs\n\n| case | overrides | wall (s) | particle-steps/s | outcome |\n|---|---|---|---|---|"
+            "\n## Runs\n\n{RUNS_WALL}\n\n| case | overrides | wall (s) | particle-steps/s | outcome |\n|---|---|---|---|---|"
         );
         for c in &self.ctx.cases {
-            let rate = c.summary.as_ref().and_then(|v| num(v, "particle_steps_per_second"));
+            let (wall, rate, outcome) = run_columns(c);
             let _ = writeln!(
                 md,
-                "| `runs/{}` | {} | {:.1} | {} | {} |",
+                "| `runs/{}` | {} | {wall} | {rate} | {} |",
                 c.name,
                 cell(&c.sets.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(" ")),
-                c.wall_s,
-                rate.map_or("—".into(), |r| format!("{r:.2e}")),
-                c.error.as_ref().map_or("ok".to_string(), |e| format!("FAILED: {}", cell(e)))
+                cell(&outcome),
             );
         }
         md
@@ -195,23 +193,38 @@ impl Report<'_> {
         }
         let _ = writeln!(
             h,
-            "<h2>Runs</h2><table><tr><th>case</th><th>overrides</th><th>wall (s)</th><th>particle-steps/s</th><th>outcome</th></tr>"
+            "<h2>Runs</h2><p>{RUNS_WALL}</p><table><tr><th>case</th><th>overrides</th><th>wall (s)</th><th>particle-steps/s</th><th>outcome</th></tr>"
         );
         for c in &self.ctx.cases {
-            let rate = c.summary.as_ref().and_then(|v| num(v, "particle_steps_per_second"));
+            let (wall, rate, outcome) = run_columns(c);
             let _ = writeln!(
                 h,
-                "<tr><td><code>runs/{}</code></td><td><code>{}</code></td><td>{:.1}</td><td>{}</td><td>{}</td></tr>",
+                "<tr><td><code>runs/{}</code></td><td><code>{}</code></td><td>{wall}</td><td>{rate}</td><td>{}</td></tr>",
                 esc(&c.name),
                 esc(&c.sets.join(" ")),
-                c.wall_s,
-                rate.map_or("—".into(), |r| format!("{r:.2e}")),
-                esc(c.error.as_deref().unwrap_or("ok"))
+                esc(&outcome)
             );
         }
         let _ = writeln!(h, "</table></body></html>");
         h
     }
+}
+
+/// What the runs table's wall-time column means.
+const RUNS_WALL: &str = "Wall time: the run's own, all of its pieces (resumes, earlier invocations) included; \
+                         for a case that did not finish, this invocation's.";
+
+/// A case's wall time (s), particle-steps per second and outcome, for the runs table.
+fn run_columns(c: &CaseRecord) -> (String, String, String) {
+    let own = |key| c.summary.as_ref().and_then(|v| num(v, key));
+    let wall = own("wall_time_s").unwrap_or(c.wall_s);
+    let rate = own("particle_steps_per_second").map_or("—".into(), |r| format!("{r:.2e}"));
+    let outcome = match (&c.error, c.reused) {
+        (Some(e), _) => format!("FAILED: {e}"),
+        (None, true) => "ok (reused)".into(),
+        (None, false) => "ok".into(),
+    };
+    (format!("{wall:.1}"), rate, outcome)
 }
 
 /// Text safe in a Markdown table cell.

@@ -63,6 +63,10 @@ fn shortened_screw_section_runs_and_reports() {
     let again = section(&reuse);
     assert!(again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("case `screw-section` reused"));
+    // Its line in the runs table gives the run's own wall time, not this invocation's zero.
+    let md = std::fs::read_to_string(out.join("validation.md")).unwrap();
+    let line = md.lines().find(|l| l.starts_with("| `runs/screw-section` |")).unwrap();
+    assert!(line.ends_with("| ok (reused) |") && !line.contains("| 0.0 |"), "{line}");
     // A case whose scenario text is not the one the suite would run now is run again.
     let recorded = out.join("runs/screw-section/scenario.toml");
     let text = std::fs::read_to_string(&recorded).unwrap();
