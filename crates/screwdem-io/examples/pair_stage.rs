@@ -1,0 +1,169 @@
+//! The pair-force stage on a saved state, one difference at a time (docs/performance.md,
+//! round 21): what a full machine's pair stage costs per pellet and per touching pair, and how
+//! much of that the heat, the particles' order and the motion of the bed account for.
+//!
+//! Reads the latest checkpoint of a run folder, lists the candidate pairs as the simulation's
+//! rebuild does (cell list, the uniform skin of the scenario), carries the saved histories over,
+//! and times `pair_forces` (on one thread unless THREADS says otherwise), every
+//! evaluation from the same histories, the variants taken in turn so that the machine's changes
+//! of speed fall on all of them alike:
+//! - `as saved`: the state as it was checkpointed (slots in the order the run left them);
+//! - `no heat`: the same without heat conduction;
+//! - `half skin`: candidates listed with half the scenario's skin;
+//! - `touching only`: only the pairs that touch listed (what the skin's other candidates cost);
+//! - `no pairs`: no pair listed (what the pass over the pellets costs by itself);
+//! - `frictionless`: every law without its tangential part, and `linear normal`: with a linear
+//!   spring (at the law's stiffness at zero overlap) as its normal law too: the law's share;
+//! - `re-sorted`: the slots re-sorted by cell, as the rebuild does every few rebuilds;
+//! - `shuffled`: the slots in a random order (what no locality costs);
+//! - `at rest`: velocities and spins zeroed (the friction law's branches of a still bed).
+//!
+//! Run with `cargo run --release -p screwdem-io --example pair_stage -- RUN_DIR [REPEATS]
+//! [THREADS]`.
+
+use glam::DVec3;
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_pcg::Pcg64;
+use screwdem::contact::heat::HeatModel;
+use screwdem::contact::{ContactLaw, LawTable, NormalModel, TangentialModel};
+use screwdem::forces::pair_forces;
+use screwdem::interactions::{IdOrder, PairContacts, SavedPair};
+use screwdem::neighbor::{CellGrid, Skins, cell_list_pairs};
+use screwdem::particles::{MaterialId, Particles};
+use screwdem::simulation::Simulation;
+use screwdem_io::checkpoint;
+use screwdem_io::scenario::Scenario;
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let dir = PathBuf::from(args.next().ok_or("usage: pair_stage RUN_DIR [REPEATS] [THREADS]")?);
+    let repeats: usize = args.next().map(|r| r.parse()).transpose()?.unwrap_or(30);
+    let threads: usize = args.next().map(|t| t.parse()).transpose()?.unwrap_or(1);
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global()?;
+    let (ckpt, path, _) = checkpoint::load_latest(&dir)?;
+    let scenario = Scenario::parse(&ckpt.scenario_file, &ckpt.scenario_text)?;
+    let sim = scenario.build_empty()?;
+    let particles = ckpt.snapshot.particles.into_owned();
+    let saved = ckpt.snapshot.pairs.into_owned();
+    println!("{}: t = {:.3} s, {} pellets, {} saved histories", path.display(), ckpt.snapshot.time, particles.len(), saved.len());
+
+    let heat = sim.heat.as_ref();
+    let skin = sim.settings.skin;
+    let r_max = particles.radius.iter().copied().fold(0.0, f64::max);
+    let grid = CellGrid::build(&particles.position, 2.0 * r_max + skin, &sim.settings.domain);
+    let mut sorted = particles.clone();
+    sorted.permute(&grid.order);
+    let mut order: Vec<u32> = (0..particles.len() as u32).collect();
+    order.shuffle(&mut Pcg64::seed_from_u64(21));
+    let mut shuffled = particles.clone();
+    shuffled.permute(&order);
+    let mut still = particles.clone();
+    still.velocity.fill(DVec3::ZERO);
+    still.angular_velocity.fill(DVec3::ZERO);
+    // Every material pair's law without its friction, and then with a linear spring for its
+    // normal law as well: what the law's arithmetic costs.
+    let frictionless = |law: ContactLaw| ContactLaw { tangential: TangentialModel::None, ..law };
+    let linear = |law: ContactLaw| ContactLaw {
+        normal: NormalModel::Linear { kn: law.normal.max_stiffness(0.0, 0.0), damping: 0.0 },
+        tangential: TangentialModel::None,
+    };
+    let mut variants = vec![
+        Variant::new("as saved", &sim, particles.clone(), &saved, heat, Some(skin)),
+        Variant::new("no heat", &sim, particles.clone(), &saved, None, Some(skin)),
+        Variant::new("half skin", &sim, particles.clone(), &saved, heat, Some(0.5 * skin)),
+        Variant::new("touching only", &sim, particles.clone(), &saved, heat, Some(0.0)),
+        Variant::new("no pairs", &sim, particles.clone(), &saved, heat, None),
+        Variant::new("frictionless", &sim, particles.clone(), &saved, heat, Some(skin)).with_laws(frictionless),
+        Variant::new("linear normal", &sim, particles.clone(), &saved, heat, Some(skin)).with_laws(linear),
+        Variant::new("re-sorted", &sim, sorted, &saved, heat, Some(skin)),
+        Variant::new("shuffled", &sim, shuffled, &saved, heat, Some(skin)),
+        Variant::new("at rest", &sim, still, &saved, heat, Some(skin)),
+    ];
+    // Round-robin, so that a change in the machine's speed falls on every variant alike.
+    for _ in 0..repeats {
+        for v in &mut variants {
+            v.time(&sim);
+        }
+    }
+    for v in &mut variants {
+        v.report();
+    }
+    Ok(())
+}
+
+/// One variant of the pair stage: its particles, its candidate list with the carried-over
+/// histories, and the seconds of each timed evaluation.
+struct Variant<'a> {
+    label: &'static str,
+    particles: Particles,
+    start: PairContacts,
+    laws: LawTable,
+    heat: Option<&'a HeatModel>,
+    candidates: usize,
+    touching: usize,
+    seconds: Vec<f64>,
+}
+
+impl<'a> Variant<'a> {
+    /// Lists the candidates within `skin` of touching (0: only the touching pairs; none: no
+    /// pairs at all) and carries the saved histories over, as a rebuild does.
+    fn new(
+        label: &'static str,
+        sim: &Simulation,
+        particles: Particles,
+        saved: &[SavedPair],
+        heat: Option<&'a HeatModel>,
+        skin: Option<f64>,
+    ) -> Self {
+        let p = &particles;
+        let pairs = match skin {
+            Some(skin) => cell_list_pairs(&p.position, &p.radius, &Skins::uniform(skin), &sim.settings.domain),
+            None => Vec::new(),
+        };
+        let mut start = PairContacts::default();
+        start.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), saved);
+        let laws = sim.laws.clone();
+        Self { label, candidates: pairs.len(), particles, start, laws, heat, touching: 0, seconds: Vec::new() }
+    }
+
+    /// The same with every material pair's law changed by `change`.
+    fn with_laws(mut self, change: impl Fn(ContactLaw) -> ContactLaw) -> Self {
+        let materials = self.laws.materials();
+        for a in 0..materials as MaterialId {
+            for b in a..materials as MaterialId {
+                if let Some(&law) = self.laws.get(a, b) {
+                    self.laws.set(a, b, change(law));
+                }
+            }
+        }
+        self
+    }
+
+    /// Times one evaluation from the carried-over histories.
+    fn time(&mut self, sim: &Simulation) {
+        let mut contacts = self.start.clone();
+        let t = Instant::now();
+        pair_forces(&mut contacts, &self.particles, &self.laws, &sim.settings.domain, sim.settings.dt, self.heat);
+        self.seconds.push(t.elapsed().as_secs_f64());
+        self.touching = contacts.touching_count();
+    }
+
+    /// Prints the median and the fastest evaluation per pellet, and the median per touching pair.
+    fn report(&mut self) {
+        self.seconds.sort_by(f64::total_cmp);
+        let (median, best) = (self.seconds[self.seconds.len() / 2], self.seconds[0]);
+        let n = self.particles.len() as f64;
+        println!(
+            "{:>13}: {:.2} candidates and {:.2} touching pairs per pellet; median {:.0} ns per pellet ({:.0} ns per touching pair), fastest {:.0} ns per pellet",
+            self.label,
+            self.candidates as f64 / n,
+            self.touching as f64 / n,
+            median / n * 1e9,
+            median / self.touching.max(1) as f64 * 1e9,
+            best / n * 1e9,
+        );
+    }
+}
