@@ -48,7 +48,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sim = scenario.build_empty()?;
     let particles = ckpt.snapshot.particles.into_owned();
     let saved = ckpt.snapshot.pairs.into_owned();
-    println!("{}: t = {:.3} s, {} pellets, {} saved histories", path.display(), ckpt.snapshot.time, particles.len(), saved.len());
+    println!(
+        "{}: t = {:.3} s, {} pellets, {} saved histories",
+        path.display(),
+        ckpt.snapshot.time,
+        particles.len(),
+        saved.len()
+    );
 
     let heat = sim.heat.as_ref();
     let skin = sim.settings.skin;
