@@ -13,7 +13,7 @@
 //! - `touching only`: only the pairs that touch listed (what the skin's other candidates cost);
 //! - `no pairs`: no pair listed (what the pass over the pellets costs by itself);
 //! - `frictionless`: every law without its tangential part, and `linear normal`: with a linear
-//!   spring (at the law's stiffness at zero overlap) as its normal law too: the law's share;
+//!   spring (at the normal law's largest stiffness) as its normal law too: the law's share;
 //! - `re-sorted`: the slots re-sorted by cell, as the rebuild does every few rebuilds;
 //! - `shuffled`: the slots in a random order (what no locality costs);
 //! - `at rest`: velocities and spins zeroed (the friction law's branches of a still bed).
@@ -41,6 +41,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let dir = PathBuf::from(args.next().ok_or("usage: pair_stage RUN_DIR [REPEATS] [THREADS]")?);
     let repeats: usize = args.next().map(|r| r.parse()).transpose()?.unwrap_or(30);
+    if repeats == 0 {
+        return Err("REPEATS must be at least 1".into());
+    }
     let threads: usize = args.next().map(|t| t.parse()).transpose()?.unwrap_or(1);
     rayon::ThreadPoolBuilder::new().num_threads(threads).build_global()?;
     let (ckpt, path, _) = checkpoint::load_latest(&dir)?;
@@ -162,13 +165,16 @@ impl<'a> Variant<'a> {
         self.seconds.sort_by(f64::total_cmp);
         let (median, best) = (self.seconds[self.seconds.len() / 2], self.seconds[0]);
         let n = self.particles.len() as f64;
+        let per_pair = match self.touching {
+            0 => String::new(),
+            touching => format!(" ({:.0} ns per touching pair)", median / touching as f64 * 1e9),
+        };
         println!(
-            "{:>13}: {:.2} candidates and {:.2} touching pairs per pellet; median {:.0} ns per pellet ({:.0} ns per touching pair), fastest {:.0} ns per pellet",
+            "{:>13}: {:.2} candidates and {:.2} touching pairs per pellet; median {:.0} ns per pellet{per_pair}, fastest {:.0} ns per pellet",
             self.label,
             self.candidates as f64 / n,
             self.touching as f64 / n,
             median / n * 1e9,
-            median / self.touching.max(1) as f64 * 1e9,
             best / n * 1e9,
         );
     }
