@@ -148,34 +148,9 @@ pub fn hertz_max_overlap(effective_modulus: f64, m_eff: f64, r_eff: f64, speed: 
     (15.0 * m_eff * speed * speed / (16.0 * effective_modulus * r_eff.sqrt())).powf(0.4)
 }
 
-/// Rotates `v` into the plane normal to the unit vector `n`, keeping its length; returns that
-/// length and the new unit direction of `v` (both zero, and `v` set to zero, when `v` is zero or
-/// parallel to `n`).
-///
-/// v ← |v|·p/|p| with p = v − (v·n)n; the two square roots are independent of each other, so
-/// they overlap in the pipeline, and one division serves all three components. A model that
-/// needs neither the length nor the direction uses [`rotate_keeping_length`].
-#[inline]
-pub fn rotate_into_plane(v: &mut DVec3, n: DVec3) -> (f64, DVec3) {
-    let length_sq = v.length_squared();
-    if length_sq == 0.0 {
-        return (0.0, DVec3::ZERO);
-    }
-    let projected = *v - v.dot(n) * n;
-    let projected_sq = projected.length_squared();
-    if projected_sq > 0.0 {
-        let length = length_sq.sqrt();
-        let direction = projected * (1.0 / projected_sq.sqrt());
-        *v = direction * length;
-        (length, direction)
-    } else {
-        *v = DVec3::ZERO;
-        (0.0, DVec3::ZERO)
-    }
-}
-
-/// [`rotate_into_plane`] without its length and direction: v ← p·√(|v|²/|p|²), one square
-/// root and one division (set to zero when `v` is zero or parallel to `n`).
+/// Rotates `v` into the plane normal to the unit vector `n`, keeping its length:
+/// v ← p·√(|v|²/|p|²) with p = v − (v·n)n, one square root and one division (set to zero when
+/// `v` is zero or parallel to `n`).
 #[inline]
 pub fn rotate_keeping_length(v: &mut DVec3, n: DVec3) {
     let length_sq = v.length_squared();
@@ -227,25 +202,26 @@ impl LawTable {
 
 #[cfg(test)]
 mod tests {
-    use super::{rotate_into_plane, rotate_keeping_length};
+    use super::rotate_keeping_length;
     use glam::DVec3;
 
-    /// The one-root rotation gives the vector the two-root one does (to 1e-15 of its length), in
-    /// the plane and of the old length; a vector along the normal and the zero vector become zero.
+    /// The rotated vector lies in the plane, keeps its length and points along the projection
+    /// p = v − (v·n)n (to 1e-15 of its length, against p/|p|·|v| with two roots); a vector along
+    /// the normal and the zero vector become zero.
     #[test]
-    fn rotating_keeping_length_matches_the_rotation_with_its_direction() {
+    fn rotating_keeping_length_points_along_the_projection() {
         let mut worst: f64 = 0.0;
         for k in 0..2000 {
             let t = k as f64;
             let v = DVec3::new((1.3 * t).sin(), (0.7 * t + 1.0).cos(), (2.9 * t).sin() * 1.7) * (1.0 + t * 1e-3);
             let n = DVec3::new((0.31 * t).cos(), (0.53 * t).sin(), 0.4).normalize();
-            let (mut a, mut b) = (v, v);
-            let (length, direction) = rotate_into_plane(&mut a, n);
+            let projected = v - v.dot(n) * n;
+            let expected = projected / projected.length() * v.length();
+            let mut b = v;
             rotate_keeping_length(&mut b, n);
-            worst = worst.max((a - b).length() / v.length());
+            worst = worst.max((expected - b).length() / v.length());
             assert!(b.dot(n).abs() <= 1e-14 * v.length(), "not in the plane: {b} against {n}");
             assert!((b.length() - v.length()).abs() <= 1e-14 * v.length());
-            assert!((a - length * direction).length() <= 1e-15 * v.length());
         }
         assert!(worst <= 1e-15, "worst relative difference {worst:e}");
         for v in [DVec3::ZERO, DVec3::new(0.0, 0.0, 2.5)] {
