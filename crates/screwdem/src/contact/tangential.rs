@@ -168,8 +168,8 @@ fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut Tange
     let length_sq = h.vector.length_squared();
     let axis = h.vector - h.vector.dot(n) * n;
     let axis_sq = axis.length_squared();
-    // |S|, the axis of S in the tangent plane and 1/|axis|. A spring at rest, or one left
-    // along the normal (dropped), starts along the slip, from T* = 0, loading.
+    // |S|, and the axis of S in the tangent plane with its squared length. A spring at rest,
+    // or one left along the normal (dropped), starts along the slip, from T* = 0, loading.
     let (magnitude, axis, axis_sq) = if length_sq > 0.0 && axis_sq > 0.0 {
         (length_sq.sqrt(), axis, axis_sq)
     } else {
