@@ -32,7 +32,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   echo "installing ${missing[*]}"
   sudo=""
   [ "$(id -u)" = 0 ] || sudo="sudo"
-  $sudo apt-get -o DPkg::Lock::Timeout=300 install -y --no-install-recommends "${missing[@]}" >/dev/null
+  # The package lists first: a fresh machine may have none, and install would not find them.
+  $sudo apt-get -o DPkg::Lock::Timeout=300 update >/dev/null
+  $sudo env DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=300 install -y --no-install-recommends \
+    "${missing[@]}" >/dev/null
 fi
 
 cargo build --release -q -p screwdem-cli
