@@ -234,7 +234,8 @@ fn stiffness_fraction(remaining: f64, span: f64) -> f64 {
 /// y ← y·(y³ + 2x)/(2y³ + x) triples the correct digits (→ 2.1e-5 → 6e-15 at worst over
 /// [0, 1]). Written y₁ = n/b with n = y₀(y₀³ + 2x), b = 2y₀³ + x, the second step is
 /// y₂ = n·(n³ + 2x·b³)/(b·(2n³ + x·b³)): the same two steps, one division. Its terms scale as
-/// x^{16/3}, so x below 2⁻¹⁵⁰ is first scaled by 2¹⁵⁰ (∛ by 2⁵⁰), exactly.
+/// x^{16/3}, so x below 2⁻¹⁵⁰ is first scaled by 2¹⁵⁰ until it is not (∛ by 2⁵⁰ each time),
+/// exactly.
 #[inline]
 pub fn cube_root_unit(x: f64) -> f64 {
     if x <= 0.0 {
