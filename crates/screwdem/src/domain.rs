@@ -107,6 +107,32 @@ impl Images {
     }
 }
 
+/// How a kernel takes the separation of two centres to its nearest image, chosen once per
+/// evaluation: [`Images`] in a domain with a periodic axis, [`NoImages`] in one without, where
+/// every separation is its own nearest image and the compares and selects, which would leave it
+/// as it is (bit for bit), only lengthen every candidate's chain of dependent operations.
+pub trait NearestImage: Sync {
+    fn nearest(&self, d: DVec3) -> DVec3;
+}
+
+impl NearestImage for Images {
+    #[inline(always)]
+    fn nearest(&self, d: DVec3) -> DVec3 {
+        Images::nearest(self, d)
+    }
+}
+
+/// The nearest image in a domain without periodic axes: the separation itself.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NoImages;
+
+impl NearestImage for NoImages {
+    #[inline(always)]
+    fn nearest(&self, d: DVec3) -> DVec3 {
+        d
+    }
+}
+
 /// See [`Domain::interior`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Interior {

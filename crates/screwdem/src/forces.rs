@@ -5,7 +5,7 @@
 
 use crate::contact::heat::HeatModel;
 use crate::contact::{ContactPoint, LawTable};
-use crate::domain::{Domain, Images};
+use crate::domain::{Domain, NearestImage, NoImages};
 use crate::interactions::{
     ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PairContacts, PairSum, WallContacts, WallOutput, block_pieces,
     pair_phases,
@@ -114,7 +114,7 @@ pub fn pair_forces(
         block_sums.push(s);
     }
     let (j, first, block_start) = (&j[..], &first[..], &block_start[..]);
-    let images = domain.images();
+    let (images, periodic) = (domain.images(), domain.any_periodic());
     for phase in pair_phases(count) {
         // Every block of a phase takes its own sums and the next block's: the phases are built
         // so that none is taken twice.
@@ -131,7 +131,13 @@ pub fn pair_forces(
                 BlockJob { start: block_start[b] as usize, pool, contacts, sums, next }
             })
             .collect();
-        jobs.into_par_iter().for_each(|job| evaluate_block(job, p, j, first, laws, &images, dt, heat));
+        jobs.into_par_iter().for_each(|job| {
+            if periodic {
+                evaluate_block(job, p, j, first, laws, &images, dt, heat)
+            } else {
+                evaluate_block(job, p, j, first, laws, &NoImages, dt, heat)
+            }
+        });
     }
 }
 
@@ -143,7 +149,7 @@ fn evaluate_block(
     j: &[u32],
     first: &[u32],
     laws: &LawTable,
-    images: &Images,
+    images: &impl NearestImage,
     dt: f64,
     heat: Option<&HeatModel>,
 ) {
@@ -189,7 +195,7 @@ fn evaluate_pair(
     p: &Particles,
     b: usize,
     laws: &LawTable,
-    images: &Images,
+    images: &impl NearestImage,
     dt: f64,
     heat: Option<&HeatModel>,
     pool: &mut ContactPool,

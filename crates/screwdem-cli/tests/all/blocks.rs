@@ -71,6 +71,49 @@ fn pair_sums_do_not_depend_on_the_blocks() {
     assert!(total.length() <= 1e-12 * scale * n as f64, "Σ F = {total}");
 }
 
+/// Pairs meet their nearest image, and only a periodic domain looks for one. The periodic bed
+/// moved by half a box (wrapped: the pairs across the faces and those inside trade places) gives
+/// every particle the same force and torque to round-off (1e-12 of the largest); without a
+/// periodic axis the candidate search and the pair kernel take each separation as it is, so
+/// the same bed in a box that is not periodic and in one periodic along all three axes but
+/// three times as wide (no pair near a face) gives the same candidates and every particle's
+/// force and torque bit for bit.
+#[test]
+fn pairs_meet_their_nearest_image_and_only_a_periodic_domain_looks_for_one() {
+    let mut rng = SplitMix64(5);
+    let (p, periodic) = packed_box(&mut rng, 9);
+    let (lo, hi) = periodic.bounds.expect("the box has bounds");
+    let (placed, by_slot) = evaluate(&p, &periodic);
+    let mut moved = p.clone();
+    for x in &mut moved.position {
+        *x = periodic.wrap(*x + 0.5 * (hi - lo));
+    }
+    let (moved_list, by_slot_moved) = evaluate(&moved, &periodic);
+    let across = |list: &PairContacts, q: &Particles| {
+        list.ends()
+            .filter(|&(k, i, j)| list.touching(k) && (q.position[i] - q.position[j]).length() > 0.5 * (hi - lo).x)
+            .count()
+    };
+    assert!(across(&placed, &p) > 100 && across(&moved_list, &moved) > 100, "touching pairs across the faces");
+    let scale = by_slot.iter().map(|(f, _)| f.length()).fold(0.0, f64::max);
+    let torque_scale = by_slot.iter().map(|(_, t)| t.length()).fold(0.0, f64::max);
+    for (s, ((f0, t0), (f1, t1))) in by_slot.iter().zip(&by_slot_moved).enumerate() {
+        assert!((f1 - f0).length() <= 1e-12 * scale, "slot {s}: force {f0} as placed, {f1} moved");
+        assert!((t1 - t0).length() <= 1e-12 * torque_scale, "slot {s}: torque {t0}, then {t1}");
+    }
+
+    let wide = Domain { bounds: Some((lo - (hi - lo), hi + (hi - lo))), periodic: [true; 3] };
+    let open = Domain { bounds: None, periodic: [false; 3] };
+    let (with_images, by_slot_wide) = evaluate(&p, &wide);
+    let (without, by_slot_open) = evaluate(&p, &open);
+    assert!(with_images.touching_count() > p.len(), "{} touching pairs", with_images.touching_count());
+    assert_eq!((&with_images.j, &with_images.first), (&without.j, &without.first), "the same candidates");
+    let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+    for (s, ((f0, t0), (f1, t1))) in by_slot_wide.iter().zip(&by_slot_open).enumerate() {
+        assert_eq!((bits(*f0), bits(*t0)), (bits(*f1), bits(*t1)), "slot {s}");
+    }
+}
+
 /// Pellets inserted in a random order are sorted in by the next rebuild, although the periodic
 /// re-sort (every 4 rebuilds) is not due: in cell order (z slowest) no slot's successor lies
 /// more than one cell lower, so the pairs reach a few hundred slots and the pair kernel keeps

@@ -11,7 +11,7 @@
 //! particle scans as many cells as its wider cutoff needs (5 × 5 × 5 for twice the skin) and
 //! lists all its pairs with slow particles and those with higher-numbered fast ones.
 
-use crate::domain::Domain;
+use crate::domain::{Domain, NearestImage, NoImages};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -242,11 +242,25 @@ pub fn pairs_from_grid(
     skins: &Skins,
     domain: &Domain,
 ) -> Vec<(u32, u32)> {
+    if domain.any_periodic() {
+        pairs_with_images(grid, positions, radii, skins, &domain.images())
+    } else {
+        pairs_with_images(grid, positions, radii, skins, &NoImages)
+    }
+}
+
+/// [`pairs_from_grid`] with the domain's nearest image.
+fn pairs_with_images(
+    grid: &CellGrid,
+    positions: &[DVec3],
+    radii: &[f64],
+    skins: &Skins,
+    images: &impl NearestImage,
+) -> Vec<(u32, u32)> {
     const CHUNK: usize = 1024;
     let n = positions.len();
     let r_max = radii.iter().copied().fold(0.0, f64::max);
     let fast_reach = grid.reach(2.0 * r_max + skins.fast);
-    let images = domain.images();
     // Right after a re-sort the slots are in cell order: every particle of a lower-numbered cell
     // then has a lower slot, so a slow particle skips those cells of its stencil (their pairs
     // with it are found from the other side), about half the members it would scan.
