@@ -5,7 +5,7 @@
 
 use crate::contact::heat::HeatModel;
 use crate::contact::{ContactPoint, LawTable};
-use crate::domain::{Domain, NearestImage, NoImages};
+use crate::domain::{Domain, Images, NearestImage, NoImages};
 use crate::interactions::{
     ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PairContacts, PairSum, WallContacts, WallOutput, block_pieces,
     pair_phases,
@@ -99,7 +99,8 @@ pub fn pair_forces(
     dt: f64,
     heat: Option<&HeatModel>,
 ) {
-    let PairContacts { j, first, contact, block_start, pools, sums } = pairs;
+    let PairContacts { j, first, contact, block_start, pools, sums, wraps } = pairs;
+    let wraps = &wraps[..];
     let count = pools.len();
     debug_assert_eq!(block_start.len(), count + 1, "one pool per block, as built by the rebuild");
     sums.par_chunks_mut(4096).for_each(|chunk| chunk.fill(PairSum::default()));
@@ -114,7 +115,8 @@ pub fn pair_forces(
         block_sums.push(s);
     }
     let (j, first, block_start) = (&j[..], &first[..], &block_start[..]);
-    let (images, periodic) = (domain.images(), domain.any_periodic());
+    let shared = Shared { p, j, first, laws, dt, heat };
+    let images = domain.any_periodic().then(|| domain.images());
     for phase in pair_phases(count) {
         // Every block of a phase takes its own sums and the next block's: the phases are built
         // so that none is taken twice.
@@ -131,58 +133,66 @@ pub fn pair_forces(
                 BlockJob { start: block_start[b] as usize, pool, contacts, sums, next }
             })
             .collect();
-        jobs.into_par_iter().for_each(|job| {
-            if periodic {
-                evaluate_block(job, p, j, first, laws, &images, dt, heat)
-            } else {
-                evaluate_block(job, p, j, first, laws, &NoImages, dt, heat)
-            }
-        });
+        jobs.into_par_iter().for_each(|job| evaluate_block(job, &shared, images.as_ref(), wraps));
     }
 }
 
-/// The pairs of one block ([`pair_forces`]), in pair order.
-#[allow(clippy::too_many_arguments)]
-fn evaluate_block(
-    job: BlockJob,
-    p: &Particles,
-    j: &[u32],
-    first: &[u32],
-    laws: &LawTable,
-    images: &impl NearestImage,
+/// What every block of one pair evaluation reads.
+struct Shared<'a> {
+    p: &'a Particles,
+    j: &'a [u32],
+    first: &'a [u32],
+    laws: &'a LawTable,
     dt: f64,
-    heat: Option<&HeatModel>,
-) {
-    let BlockJob { start, pool, contacts, sums, mut next } = job;
-    let end = start + sums.len();
-    let k0 = first[start] as usize;
-    for a in start..end {
-        let body_i = Body::of(p, a);
-        let mut own = PairSum::default();
-        let pairs = first[a] as usize..first[a + 1] as usize;
-        for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
-            let b = b as usize;
-            let Some((o, torque_i)) = evaluate_pair(&body_i, p, b, laws, images, dt, heat, pool, &mut contacts[local])
-            else {
-                continue;
-            };
-            own.force += o.force;
-            own.torque += torque_i;
-            own.heat += o.heat;
-            let sum_j = match (b >= start && b < end, next.as_mut()) {
-                (true, _) => &mut sums[b - start],
-                (false, Some((next_start, next_sums))) => &mut next_sums[b - *next_start],
-                (false, None) => unreachable!("with one block every partner is in it"),
-            };
-            sum_j.force -= o.force;
-            sum_j.torque -= o.minus_torque_j;
-            sum_j.heat -= o.heat;
+    heat: Option<&'a HeatModel>,
+}
+
+/// The pairs of one block ([`pair_forces`]), in pair order, slot by slot as body i. In a
+/// periodic domain (`images`) a slot whose candidates may meet another image than their
+/// separation as it is ([`PairContacts::wraps`]; all of them when that is not known) reduces
+/// each separation to its nearest image; every other slot, and every slot of a domain without
+/// periodic axes, takes the separation as it is, which is then its nearest image bit for bit.
+fn evaluate_block(mut job: BlockJob, shared: &Shared, images: Option<&Images>, wraps: &[bool]) {
+    let end = job.start + job.sums.len();
+    for a in job.start..end {
+        match images {
+            Some(images) if wraps.get(a).copied().unwrap_or(true) => evaluate_slot(a, &mut job, shared, images),
+            _ => evaluate_slot(a, &mut job, shared, &NoImages),
         }
-        let sum = &mut sums[a - start];
-        sum.force += own.force;
-        sum.torque += own.torque;
-        sum.heat += own.heat;
     }
+}
+
+/// The pairs of slot `a` as body i, in pair order: both bodies' shares into the block's sums.
+fn evaluate_slot(a: usize, job: &mut BlockJob, shared: &Shared, images: &impl NearestImage) {
+    let Shared { p, j, first, laws, dt, heat } = *shared;
+    let BlockJob { start, pool, contacts, sums, next } = job;
+    let (start, end) = (*start, *start + sums.len());
+    let k0 = first[start] as usize;
+    let body_i = Body::of(p, a);
+    let mut own = PairSum::default();
+    let pairs = first[a] as usize..first[a + 1] as usize;
+    for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
+        let b = b as usize;
+        let Some((o, torque_i)) = evaluate_pair(&body_i, p, b, laws, images, dt, heat, pool, &mut contacts[local])
+        else {
+            continue;
+        };
+        own.force += o.force;
+        own.torque += torque_i;
+        own.heat += o.heat;
+        let sum_j = match (b >= start && b < end, next.as_mut()) {
+            (true, _) => &mut sums[b - start],
+            (false, Some((next_start, next_sums))) => &mut next_sums[b - *next_start],
+            (false, None) => unreachable!("with one block every partner is in it"),
+        };
+        sum_j.force -= o.force;
+        sum_j.torque -= o.minus_torque_j;
+        sum_j.heat -= o.heat;
+    }
+    let sum = &mut sums[a - start];
+    sum.force += own.force;
+    sum.torque += own.torque;
+    sum.heat += own.heat;
 }
 
 /// One candidate pair (body i, and slot `b` = j) whose history in `pool` is `contact`

@@ -7,6 +7,7 @@
 //! histories travel keyed by particle ids, so they survive any re-ordering.
 
 use crate::contact::ContactHistory;
+use crate::domain::Domain;
 use crate::particles::ParticleId;
 use crate::walls::MAX_FEATURES;
 use glam::DVec3;
@@ -221,6 +222,11 @@ pub struct PairContacts {
     pub pools: Vec<ContactPool>,
     /// Per particle slot, what it received from all its pairs at the last evaluation.
     pub sums: Vec<PairSum>,
+    /// Per particle slot as body i, in a periodic domain, whether one of its candidates may
+    /// meet another image than its separation as it is before the next rebuild
+    /// ([`Self::mark_wrapping`]); empty when not known, and then every candidate is reduced to
+    /// its nearest image.
+    pub wraps: Vec<bool>,
 }
 
 impl PairContacts {
@@ -342,6 +348,33 @@ impl PairContacts {
         self.sums.resize(n, PairSum::default());
         release_spare(&mut self.j);
         release_spare(&mut self.contact);
+    }
+
+    /// Marks the slots ([`Self::wraps`]) with a candidate whose separation d = x_i − x_j at the
+    /// centres `positions` (those the list was built from) comes within `largest_skin` of half
+    /// the box along a periodic axis, |d_a| + s ≥ L_a/2. Positions are wrapped into the box only
+    /// at a rebuild, and while the list lives d moves by less than the two centres' half skins
+    /// together, so for every other slot each separation stays below half the box along every
+    /// axis: it is its own nearest image, and the pair kernel leaves out the reduction, bit for
+    /// bit the same. Clears the marks in a domain without periodic axes (none is needed).
+    pub fn mark_wrapping(&mut self, positions: &[DVec3], domain: &Domain, largest_skin: f64) {
+        self.wraps.clear();
+        if domain.any_periodic() {
+            let lengths = domain.lengths();
+            let limit = DVec3::from_array(std::array::from_fn(|a| {
+                if domain.periodic[a] { 0.5 * lengths[a] - largest_skin } else { f64::INFINITY }
+            }));
+            let (first, j) = (&self.first, &self.j);
+            (0..positions.len())
+                .into_par_iter()
+                .with_min_len(1024)
+                .map(|i| {
+                    (first[i]..first[i + 1])
+                        .any(|k| (positions[i] - positions[j[k as usize] as usize]).abs().cmpge(limit).any())
+                })
+                .collect_into_vec(&mut self.wraps);
+        }
+        release_spare(&mut self.wraps);
     }
 
     /// Number of pairs touching now.
@@ -658,6 +691,34 @@ mod tests {
                 assert_eq!(written.len(), expected, "{count} blocks, phase {phase:?}");
             }
         }
+    }
+
+    /// A slot is marked as wrapping when one of its candidates' separations comes within the
+    /// largest skin of half the box along a periodic axis (there, before the next rebuild, the
+    /// separation may need its nearest image), and only then; a domain without periodic axes
+    /// marks none.
+    #[test]
+    fn slots_with_a_candidate_near_half_the_box_are_marked_wrapping() {
+        let (skin, length) = (0.5, 10.0);
+        let domain =
+            Domain { bounds: Some((DVec3::ZERO, DVec3::new(length, length, length))), periodic: [true, false, false] };
+        // Pair (0, 1): 4.6 apart along x, within the skin of 5; pair (2, 3): 4.4 apart along x
+        // and 9 along y (not periodic); pair (4, 5): 9.8 along x, across the face.
+        let positions = [
+            DVec3::new(0.2, 1.0, 1.0),
+            DVec3::new(4.8, 1.0, 1.0),
+            DVec3::new(5.0, 0.5, 2.0),
+            DVec3::new(0.6, 9.5, 2.0),
+            DVec3::new(9.9, 5.0, 5.0),
+            DVec3::new(0.1, 5.0, 5.0),
+        ];
+        let ids: Vec<ParticleId> = (0..6u32).map(ParticleId::from).collect();
+        let mut contacts = PairContacts::default();
+        contacts.rebuild(&[(0, 1), (2, 3), (4, 5)], &ids, &IdOrder::of(&ids), &[]);
+        contacts.mark_wrapping(&positions, &domain, skin);
+        assert_eq!(contacts.wraps, [true, false, false, false, true, false]);
+        contacts.mark_wrapping(&positions, &Domain { periodic: [false; 3], ..domain }, skin);
+        assert!(contacts.wraps.is_empty(), "no periodic axis, no marks");
     }
 
     /// A freed entry is taken by the next contact that opens, reset; the pool does not grow.

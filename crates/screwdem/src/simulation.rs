@@ -699,6 +699,7 @@ impl Simulation {
         let pairs = pairs_from_grid(grid, positions, &p.radius, &skins, &domain);
         let order = IdOrder::of(&p.id);
         self.pairs.rebuild(&pairs, &p.id, &order, saved_pairs);
+        self.pairs.mark_wrapping(positions, &domain, skins.fast);
 
         let poses = &self.ws.poses;
         let walls = &self.walls;

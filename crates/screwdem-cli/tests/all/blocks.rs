@@ -25,10 +25,13 @@ fn packed_box(rng: &mut SplitMix64, side: usize) -> (Particles, Domain) {
     (p, Domain { bounds: Some((DVec3::ZERO, DVec3::splat(edge))), periodic: [true; 3] })
 }
 
+/// The skin of the candidate lists (m).
+const SKIN: f64 = 0.2e-3;
+
 /// The pairs of `p` rebuilt from scratch and evaluated once (Walton–Braun + Walton, μ = 0.3):
 /// the list and each slot's (force, torque).
 fn evaluate(p: &Particles, domain: &Domain) -> (PairContacts, Vec<(DVec3, DVec3)>) {
-    let pairs = cell_list_pairs(&p.position, &p.radius, &Skins::uniform(0.2e-3), domain);
+    let pairs = cell_list_pairs(&p.position, &p.radius, &Skins::uniform(SKIN), domain);
     let mut contacts = PairContacts::default();
     contacts.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), &[]);
     pair_forces(&mut contacts, p, &law_table(walton_law(1.0e5, 0.5, 0.3)), domain, 1e-6, None);
@@ -71,10 +74,12 @@ fn pair_sums_do_not_depend_on_the_blocks() {
     assert!(total.length() <= 1e-12 * scale * n as f64, "Σ F = {total}");
 }
 
-/// Pairs meet their nearest image, and only a periodic domain looks for one. The periodic bed
-/// moved by half a box (wrapped: the pairs across the faces and those inside trade places) gives
-/// every particle the same force and torque to round-off (1e-12 of the largest); without a
-/// periodic axis the candidate search and the pair kernel take each separation as it is, so
+/// Pairs meet their nearest image, and only where one may be another than the separation
+/// itself. The periodic bed moved by half a box (wrapped: the pairs across the faces and those
+/// inside trade places) gives every particle the same force and torque to round-off (1e-12 of
+/// the largest); with the slots marked whose candidates come near half the box
+/// (`PairContacts::mark_wrapping`), only those reduce their separations, and the forces are the
+/// same bit for bit; without a periodic axis the candidate search and the pair kernel take each separation as it is, so
 /// the same bed in a box that is not periodic and in one periodic along all three axes but
 /// three times as wide (no pair near a face) gives the same candidates and every particle's
 /// force and torque bit for bit.
@@ -84,6 +89,7 @@ fn pairs_meet_their_nearest_image_and_only_a_periodic_domain_looks_for_one() {
     let (p, periodic) = packed_box(&mut rng, 9);
     let (lo, hi) = periodic.bounds.expect("the box has bounds");
     let (placed, by_slot) = evaluate(&p, &periodic);
+    let placed_pairs = cell_list_pairs(&p.position, &p.radius, &Skins::uniform(SKIN), &periodic);
     let mut moved = p.clone();
     for x in &mut moved.position {
         *x = periodic.wrap(*x + 0.5 * (hi - lo));
@@ -102,13 +108,26 @@ fn pairs_meet_their_nearest_image_and_only_a_periodic_domain_looks_for_one() {
         assert!((t1 - t0).length() <= 1e-12 * torque_scale, "slot {s}: torque {t0}, then {t1}");
     }
 
+    // The slots marked as wrapping (candidates within a skin of half the box) reduce their
+    // separations, the others leave the reduction out: the same forces bit for bit.
+    let bits = |v: DVec3| v.to_array().map(f64::to_bits);
+    let mut marked = PairContacts::default();
+    marked.rebuild(&placed_pairs, &p.id, &IdOrder::of(&p.id), &[]);
+    marked.mark_wrapping(&p.position, &periodic, SKIN);
+    let wrapping = marked.wraps.iter().filter(|&&w| w).count();
+    assert!(wrapping > 100 && wrapping < p.len() / 2, "{wrapping} of {} slots wrapping", p.len());
+    pair_forces(&mut marked, &p, &law_table(walton_law(1.0e5, 0.5, 0.3)), &periodic, 1e-6, None);
+    for (s, (f0, t0)) in by_slot.iter().enumerate() {
+        let (f1, t1, _) = marked.gather(s);
+        assert_eq!((bits(*f0), bits(*t0)), (bits(f1), bits(t1)), "slot {s}: marks change the forces");
+    }
+
     let wide = Domain { bounds: Some((lo - (hi - lo), hi + (hi - lo))), periodic: [true; 3] };
     let open = Domain { bounds: None, periodic: [false; 3] };
     let (with_images, by_slot_wide) = evaluate(&p, &wide);
     let (without, by_slot_open) = evaluate(&p, &open);
     assert!(with_images.touching_count() > p.len(), "{} touching pairs", with_images.touching_count());
     assert_eq!((&with_images.j, &with_images.first), (&without.j, &without.first), "the same candidates");
-    let bits = |v: DVec3| v.to_array().map(f64::to_bits);
     for (s, ((f0, t0), (f1, t1))) in by_slot_wide.iter().zip(&by_slot_open).enumerate() {
         assert_eq!((bits(*f0), bits(*t0)), (bits(*f1), bits(*t1)), "slot {s}");
     }
