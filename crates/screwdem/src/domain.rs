@@ -97,28 +97,21 @@ pub struct Images {
     length: DVec3,
 }
 
-impl Images {
-    /// The separation `d` reduced to its nearest periodic image (valid as for
-    /// [`Domain::minimum_image`]).
-    #[inline(always)]
-    pub fn nearest(&self, d: DVec3) -> DVec3 {
-        let above = DVec3::select(d.cmpgt(self.half), d - self.length, d);
-        DVec3::select(d.cmplt(-self.half), d + self.length, above)
-    }
-}
-
 /// How a kernel takes the separation of two centres to its nearest image, chosen once per
 /// evaluation: [`Images`] in a domain with a periodic axis, [`NoImages`] in one without, where
 /// every separation is its own nearest image and the compares and selects, which would leave it
 /// as it is (bit for bit), only lengthen every candidate's chain of dependent operations.
 pub trait NearestImage: Sync {
+    /// The separation `d` reduced to its nearest periodic image (valid as for
+    /// [`Domain::minimum_image`]).
     fn nearest(&self, d: DVec3) -> DVec3;
 }
 
 impl NearestImage for Images {
     #[inline(always)]
     fn nearest(&self, d: DVec3) -> DVec3 {
-        Images::nearest(self, d)
+        let above = DVec3::select(d.cmpgt(self.half), d - self.length, d);
+        DVec3::select(d.cmplt(-self.half), d + self.length, above)
     }
 }
 
@@ -151,7 +144,7 @@ impl Interior {
 
 #[cfg(test)]
 mod tests {
-    use super::Domain;
+    use super::{Domain, NearestImage};
     use glam::DVec3;
 
     /// `Images::nearest` gives `Domain::minimum_image`'s vector bit for bit, for every
