@@ -3,8 +3,10 @@
 //! entries' gather table.
 //!
 //! Histories are the saved state; everything indexed by particle slot is workspace, rebuilt with
-//! the neighbour list. Across a rebuild (which may remove, insert or re-order particles) the
-//! histories travel keyed by particle ids, so they survive any re-ordering.
+//! the neighbour list. A checkpoint holds the histories keyed by particle ids, so they survive
+//! any re-ordering; a rebuild in a running simulation (which may remove, insert or re-order
+//! particles) carries them over from the list it replaces through each particle's slot in that
+//! list, which gives the same lists and histories as going through the ids.
 
 use crate::contact::ContactHistory;
 use crate::domain::Domain;
@@ -127,6 +129,11 @@ pub fn pair_phases(count: usize) -> Vec<Vec<usize>> {
 
 /// Marks a candidate pair that does not touch (it has no history in its block's pool).
 pub const NOT_TOUCHING: u32 = u32::MAX;
+
+/// Marks a particle that the list being replaced did not hold (inserted since it was built), in
+/// the slots given to [`PairContacts::rebuild_from_previous`] and
+/// [`WallContacts::rebuild_from_previous`].
+pub const NOT_LISTED: u32 = u32::MAX;
 
 /// The histories of the touching pairs of one block of particles (as body i).
 /// A contact that ends frees its entry, and the next contact to start in the block takes it,
@@ -307,9 +314,45 @@ impl PairContacts {
     /// body i ([`SavedPair`]). The found histories fill the blocks' pools in pair order.
     /// Buffers are reused from the previous list.
     pub fn rebuild(&mut self, pairs: &[(u32, u32)], ids: &[ParticleId], order: &IdOrder, saved: &[SavedPair]) {
-        let n = ids.len();
-        let ring = n as u32;
         let ranges = saved_ranges(ids, order, saved, |s| s.a);
+        let history_of = |i: usize, j: usize| {
+            let (x, y) = (ids[i], ids[j]);
+            let (low, high) = if x < y { (i, y) } else { (j, x) };
+            let (start, end) = ranges[low];
+            saved[start as usize..end as usize].iter().find(|s| s.b == high).map(|s| oriented(s.history, x, y))
+        };
+        self.replace(pairs, ids.len(), history_of);
+    }
+
+    /// Replaces the candidate list as [`Self::rebuild`] does, carrying the histories over from
+    /// the list it replaces: `previous[s]` is the slot that particle s had in that list
+    /// ([`NOT_LISTED`] for one inserted since). A pair of two listed particles takes the history
+    /// it had there, from whichever of the two owned it, turned to be seen from its new body i.
+    /// The same lists and histories as [`Self::saved`] followed by [`Self::rebuild`], without
+    /// the saved list, its sort and the slots' id order.
+    pub fn rebuild_from_previous(&mut self, pairs: &[(u32, u32)], previous: &[u32]) {
+        let old = PreviousPairs {
+            first: std::mem::take(&mut self.first),
+            j: std::mem::take(&mut self.j),
+            contact: std::mem::take(&mut self.contact),
+            block_start: std::mem::take(&mut self.block_start),
+            pools: std::mem::take(&mut self.pools),
+        };
+        self.replace(pairs, previous.len(), |i, j| match (previous[i], previous[j]) {
+            (NOT_LISTED, _) | (_, NOT_LISTED) => None,
+            (a, b) => old.history(a, b),
+        });
+    }
+
+    /// Lists `pairs` (distinct pairs of distinct slots among `n`, see [`Self::rebuild`]), each
+    /// pair (i, j) with the history `history_of(i, j)` seen from its body i.
+    fn replace(
+        &mut self,
+        pairs: &[(u32, u32)],
+        n: usize,
+        history_of: impl Fn(usize, usize) -> Option<ContactHistory> + Sync,
+    ) {
+        let ring = n as u32;
         // Counting sort of the pairs by owner, in the order given.
         counting_offsets(&mut self.first, n, pairs.iter().map(|&(a, b)| owner_and_partner(a, b, ring).0));
         self.j.clear();
@@ -324,24 +367,18 @@ impl PairContacts {
         }
         drop(fill);
         block_starts(&mut self.block_start, n, reach as usize);
-        let history_of = |i: usize, j: u32| {
-            let (x, y) = (ids[i], ids[j as usize]);
-            let (low, high) = if x < y { (i as u32, y) } else { (j, x) };
-            let (start, end) = ranges[low as usize];
-            saved[start as usize..end as usize].iter().find(|s| s.b == high).map(|s| oriented(s.history, x, y))
-        };
         // Each block looks up the histories of its own pairs; the pools are filled in pair
         // order, so the result is the same for any thread count.
         let count = self.block_start.len() - 1;
         self.pools.resize_with(count, ContactPool::default);
         self.contact.clear();
         self.contact.resize(pairs.len(), NOT_TOUCHING);
-        let (first, j) = (&self.first, &self.j);
+        let (first, j, history_of) = (&self.first, &self.j, &history_of);
         let blocks: Vec<_> =
             self.pools.iter_mut().zip(block_pieces(&self.block_start, first, &mut self.contact)).collect();
         blocks.into_par_iter().for_each(|(pool, (slots, contact))| {
-            let carried =
-                slots.flat_map(|i| (first[i] as usize..first[i + 1] as usize).map(move |k| history_of(i, j[k])));
+            let carried = slots
+                .flat_map(|i| (first[i] as usize..first[i + 1] as usize).map(move |k| history_of(i, j[k] as usize)));
             pool.refill(contact, carried);
         });
         self.sums.clear();
@@ -388,6 +425,37 @@ impl PairContacts {
     pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
         let sum = &self.sums[s];
         (sum.force, sum.torque, sum.heat)
+    }
+}
+
+/// The list a rebuild replaces ([`PairContacts::rebuild_from_previous`]), looked up by its slots.
+struct PreviousPairs {
+    first: Vec<u32>,
+    j: Vec<u32>,
+    contact: Vec<u32>,
+    block_start: Vec<u32>,
+    pools: Vec<ContactPool>,
+}
+
+impl PreviousPairs {
+    /// The history of the pair of slots `a` and `b`, seen from `a`, if it touched: the pair is
+    /// listed once, among the pairs of whichever slot owned it.
+    fn history(&self, a: u32, b: u32) -> Option<ContactHistory> {
+        let listed_under = |i: u32, j: u32| {
+            let pairs = self.first[i as usize] as usize..self.first[i as usize + 1] as usize;
+            self.j[pairs.clone()].iter().position(|&x| x == j).map(|k| pairs.start + k)
+        };
+        let (k, owner, turned) = match listed_under(a, b) {
+            Some(k) => (k, a, false),
+            None => (listed_under(b, a)?, b, true),
+        };
+        let c = self.contact[k];
+        if c == NOT_TOUCHING {
+            return None;
+        }
+        let block = self.block_start.partition_point(|&start| start <= owner) - 1;
+        let history = *self.pools[block].get(c);
+        Some(if turned { history.seen_from_other_body() } else { history })
     }
 }
 
@@ -514,10 +582,54 @@ impl WallContacts {
         saved
     }
 
-    /// Replaces the entries (grouped by particle slot), carrying over `saved` histories.
+    /// Replaces the entries (grouped by particle slot), carrying over `saved` histories: an
+    /// entry's features in the order of their ids.
     pub fn rebuild(&mut self, entries: &[(u32, u16)], ids: &[ParticleId], order: &IdOrder, saved: &[SavedWallContact]) {
-        let n = ids.len();
         let ranges = saved_ranges(ids, order, saved, |c| c.particle);
+        self.replace(entries, ids.len(), |s, w| {
+            let (start, end) = ranges[s as usize];
+            let mut slots = [FeatureSlot::default(); MAX_FEATURES];
+            for (slot, c) in slots.iter_mut().zip(saved[start as usize..end as usize].iter().filter(|c| c.wall == w)) {
+                *slot = FeatureSlot { feature: c.feature, history: c.history };
+            }
+            slots
+        });
+    }
+
+    /// Replaces the entries as [`Self::rebuild`] does, carrying the histories over from the
+    /// entries it replaces: `previous[s]` is the slot that particle s had in them
+    /// ([`NOT_LISTED`] for one inserted since). The same entries and feature slots as
+    /// [`Self::saved`] followed by [`Self::rebuild`], without the saved list and its sort.
+    pub fn rebuild_from_previous(&mut self, entries: &[(u32, u16)], previous: &[u32]) {
+        let old_wall = std::mem::take(&mut self.wall);
+        let old_slots = std::mem::take(&mut self.slots);
+        let old_offsets = std::mem::take(&mut self.offsets);
+        self.replace(entries, previous.len(), |s, w| {
+            let p = previous[s as usize];
+            let range = match p {
+                NOT_LISTED => 0..0,
+                p => old_offsets[p as usize] as usize..old_offsets[p as usize + 1] as usize,
+            };
+            match old_wall[range.clone()].iter().position(|&x| x == w) {
+                Some(k) => {
+                    // Features in the order of their ids, the empty slots (NO_FEATURE) last.
+                    let mut slots = old_slots[range.start + k];
+                    slots.sort_by_key(|slot| slot.feature);
+                    slots
+                }
+                None => [FeatureSlot::default(); MAX_FEATURES],
+            }
+        });
+    }
+
+    /// Lists `entries` (grouped by particle slot, among `n`), each entry (s, w) with the feature
+    /// slots `slots_of(s, w)`.
+    fn replace(
+        &mut self,
+        entries: &[(u32, u16)],
+        n: usize,
+        slots_of: impl Fn(u32, u16) -> [FeatureSlot; MAX_FEATURES] + Sync,
+    ) {
         // The buffers are refilled in place, so the old entries' memory is not held beside the
         // new ones.
         self.particle.clear();
@@ -525,14 +637,7 @@ impl WallContacts {
         self.wall.clear();
         self.wall.extend(entries.iter().map(|e| e.1));
         self.slots.clear();
-        self.slots.par_extend(entries.par_iter().with_min_len(1024).map(|&(s, w)| {
-            let (start, end) = ranges[s as usize];
-            let mut slots = [FeatureSlot::default(); MAX_FEATURES];
-            for (slot, c) in slots.iter_mut().zip(saved[start as usize..end as usize].iter().filter(|c| c.wall == w)) {
-                *slot = FeatureSlot { feature: c.feature, history: c.history };
-            }
-            slots
-        }));
+        self.slots.par_extend(entries.par_iter().with_min_len(1024).map(|&(s, w)| slots_of(s, w)));
         self.output.clear();
         self.output.resize(entries.len(), WallOutput::default());
         release_spare(&mut self.particle);
@@ -624,6 +729,162 @@ mod tests {
             assert_eq!(contacts.history_of(k).copied(), carried, "pair {k}");
         }
         assert_eq!(contacts.saved(&reversed), saved);
+    }
+
+    /// The slots of the particles that are left after removing those at `removed` (old slots)
+    /// from `n`, appending `inserted` new ones and re-ordering by `order` (new slot k holds what
+    /// was at `order[k]`): the slot each had before ([`NOT_LISTED`] for the new ones), and
+    /// their ids (the new ones after the old ids).
+    fn moved_slots(
+        ids: &[ParticleId],
+        removed: impl Fn(usize) -> bool,
+        inserted: usize,
+    ) -> (Vec<u32>, Vec<ParticleId>) {
+        let n = ids.len();
+        let kept: Vec<u32> = (0..n as u32).filter(|&s| !removed(s as usize)).collect();
+        let before: Vec<(u32, ParticleId)> = kept
+            .iter()
+            .map(|&s| (s, ids[s as usize]))
+            .chain((0..inserted).map(|k| (NOT_LISTED, ParticleId::from((n + k) as u32))))
+            .collect();
+        // A fixed scramble of the slots: new slot k takes old position 7k + 3 modulo the count
+        // (7 does not divide it in the tests below).
+        let m = before.len();
+        assert!(!m.is_multiple_of(7));
+        (0..m).map(|k| before[(7 * k + 3) % m]).unzip()
+    }
+
+    /// Carrying the histories over through the slots the particles had gives the same list,
+    /// pools and histories as saving them by ids and rebuilding from that, after removals,
+    /// insertions and a re-ordering that hands many pairs to their other body.
+    #[test]
+    fn carrying_over_by_previous_slots_matches_carrying_over_by_ids() {
+        let n = 3 * MIN_PAIR_BLOCK as u32 + 17;
+        let (ids, pairs) = chain(n);
+        let touches = |i: usize, j: usize| (i + j).is_multiple_of(3);
+        let mut saved: Vec<SavedPair> = pairs
+            .iter()
+            .filter(|&&(i, j)| touches(i as usize, j as usize))
+            .map(|&(i, j)| {
+                let (x, y) = (ids[i as usize], ids[j as usize]);
+                SavedPair { a: x.min(y), b: x.max(y), history: history((x + 3 * y) as f64) }
+            })
+            .collect();
+        saved.sort_by_key(|s| (s.a, s.b));
+        let mut old = PairContacts::default();
+        old.rebuild(&pairs, &ids, &IdOrder::of(&ids), &saved);
+
+        let (previous, new_ids) = moved_slots(&ids, |s| s % 11 == 5, 9);
+        let m = new_ids.len();
+        let mut new_slot = vec![NOT_LISTED; n as usize];
+        for (k, &p) in previous.iter().enumerate().filter(|&(_, &p)| p != NOT_LISTED) {
+            new_slot[p as usize] = k as u32;
+        }
+        // The old pairs that are left, every other one given the other way round, then pairs
+        // with the new particles and pairs not listed before.
+        let mut new_pairs: Vec<(u32, u32)> = pairs
+            .iter()
+            .map(|&(i, j)| (new_slot[i as usize], new_slot[j as usize]))
+            .filter(|&(a, b)| a != NOT_LISTED && b != NOT_LISTED)
+            .enumerate()
+            .map(|(k, (a, b))| if k % 2 == 0 { (a, b) } else { (b, a) })
+            .collect();
+        let first_new = previous.iter().position(|&p| p == NOT_LISTED).unwrap() as u32;
+        new_pairs.extend((0..9).map(|k| (first_new, k)));
+        new_pairs.extend((0..m as u32 - 3).step_by(5).map(|s| (s, s + 3)));
+        new_pairs.sort_unstable_by_key(|&(a, b)| (a.min(b), a.max(b)));
+        new_pairs.dedup_by_key(|&mut (a, b)| (a.min(b), a.max(b)));
+        new_pairs.retain(|&(a, b)| a != b);
+
+        let mut by_slots = old.clone();
+        by_slots.rebuild_from_previous(&new_pairs, &previous);
+        let mut by_ids = PairContacts::default();
+        by_ids.rebuild(&new_pairs, &new_ids, &IdOrder::of(&new_ids), &old.saved(&ids));
+        assert_eq!(
+            (&by_slots.first, &by_slots.j, &by_slots.block_start),
+            (&by_ids.first, &by_ids.j, &by_ids.block_start)
+        );
+        assert_eq!(by_slots.contact, by_ids.contact);
+        assert_eq!(by_slots.pools.len(), by_ids.pools.len());
+        for (a, b) in by_slots.pools.iter().zip(&by_ids.pools) {
+            assert_eq!(a.histories, b.histories);
+        }
+        // Histories did travel, and many of them to a pair owned by the other body than before.
+        let carried = by_slots.touching_count();
+        let turned = by_slots
+            .ends()
+            .filter(|&(k, i, j)| {
+                by_slots.touching(k) && {
+                    let (pi, pj) = (previous[i] as usize, previous[j] as usize);
+                    !old.j[old.first[pi] as usize..old.first[pi + 1] as usize].contains(&(pj as u32))
+                }
+            })
+            .count();
+        assert!(carried > 300 && turned > 100, "{carried} carried, {turned} turned");
+        assert_eq!(
+            by_slots.saved(&new_ids),
+            old.saved(&ids)
+                .into_iter()
+                .filter(|s| {
+                    let alive = |id: ParticleId| new_ids.contains(&id);
+                    alive(s.a) && alive(s.b)
+                })
+                .collect::<Vec<_>>()
+        );
+    }
+
+    /// The same for the wall entries: each entry takes its particle's feature slots on that wall
+    /// from before, its features in the order of their ids as a rebuild from the saved list
+    /// gives them, whatever slots the features had taken.
+    #[test]
+    fn wall_entries_carried_over_by_previous_slots_match_those_carried_over_by_ids() {
+        let n = 400usize;
+        let ids: Vec<ParticleId> = (0..n as u32).map(|s| ParticleId::from(n as u32 - 1 - s)).collect();
+        // Particle s near walls s % 3 and, for even s, wall 3.
+        let entries_of = |walls_of: &dyn Fn(usize) -> Vec<u16>, count: usize| -> Vec<(u32, u16)> {
+            (0..count).flat_map(|s| walls_of(s).into_iter().map(move |w| (s as u32, w))).collect()
+        };
+        let walls_of = |s: usize| {
+            let mut w = vec![(s % 3) as u16];
+            if s.is_multiple_of(2) {
+                w.push(3);
+            }
+            w
+        };
+        let mut old = WallContacts::default();
+        old.rebuild(&entries_of(&walls_of, n), &ids, &IdOrder::of(&ids), &[]);
+        // Features in the slots as contacts come and go: holes, and out of id order.
+        for (k, slots) in old.slots.iter_mut().enumerate() {
+            let f = |feature: u32, x: f64| FeatureSlot { feature, history: history(x + k as f64) };
+            *slots = match k % 4 {
+                0 => [FeatureSlot::default(), f(2, 0.5), f(0, 0.25)],
+                1 => [f(1, 0.125), FeatureSlot::default(), FeatureSlot::default()],
+                2 => [FeatureSlot::default(); MAX_FEATURES],
+                _ => [f(3, 1.0), f(1, 2.0), f(0, 3.0)],
+            };
+        }
+        let (previous, new_ids) = moved_slots(&ids, |s| s % 13 == 4, 5);
+        // Each particle keeps its walls, and those listed before also meet wall 4 now.
+        let new_walls_of = |s: usize| match previous[s] {
+            NOT_LISTED => vec![1, 4],
+            p => {
+                let mut w = walls_of(p as usize);
+                w.push(4);
+                w
+            }
+        };
+        let entries = entries_of(&new_walls_of, new_ids.len());
+        let mut by_slots = old.clone();
+        by_slots.rebuild_from_previous(&entries, &previous);
+        let mut by_ids = WallContacts::default();
+        by_ids.rebuild(&entries, &new_ids, &IdOrder::of(&new_ids), &old.saved(&ids));
+        assert_eq!(
+            (&by_slots.particle, &by_slots.wall, &by_slots.offsets),
+            (&by_ids.particle, &by_ids.wall, &by_ids.offsets)
+        );
+        assert_eq!(by_slots.slots, by_ids.slots);
+        let carried = by_slots.slots.iter().flatten().filter(|s| s.feature != NO_FEATURE).count();
+        assert!(carried > 300, "{carried} feature histories carried");
     }
 
     /// Every pair's body j lies in body i's block or the next one around the ring, within half

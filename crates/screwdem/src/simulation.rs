@@ -6,7 +6,8 @@
 //!    particles were added or removed), rebuild it: remove flagged particles, wrap periodic
 //!    positions, re-sort particles by cell (every few rebuilds, and after insertions), give
 //!    the few fastest particles a wider skin ([`FAST_SKIN_FACTOR`]), list candidate pairs and
-//!    particle–wall entries, carry histories over.
+//!    particle–wall entries, carry histories over (through each particle's slot in the lists
+//!    replaced, or by ids from a checkpoint: [`HistorySource`]).
 //! 2. **pair forces**, block by block in phases, straight into each particle's pair sum
 //!    ([`PairContacts`]), and 3. **wall forces**, each entry into its own output slot;
 //! 4. **integrate**: every particle adds its pair sum and gathers its wall slots in a fixed
@@ -24,7 +25,7 @@ use crate::contact::heat::HeatModel;
 use crate::domain::Domain;
 use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
-use crate::interactions::{IdOrder, PairContacts, SavedPair, SavedWallContact, WallContacts, WallOutput};
+use crate::interactions::{IdOrder, NOT_LISTED, PairContacts, SavedPair, SavedWallContact, WallContacts, WallOutput};
 use crate::neighbor::{CellGrid, Skins, cell_list::pairs_from_grid};
 use crate::particles::{NewParticle, ParticleId, Particles};
 use crate::region::Region;
@@ -173,6 +174,15 @@ struct Workspace {
     /// Histories restored from a snapshot taken while a rebuild was due; the next rebuild
     /// carries them over instead of the (empty) lists'.
     carried: Option<(Vec<SavedPair>, Vec<SavedWallContact>)>,
+}
+
+/// Where a rebuild takes the contact histories from.
+enum HistorySource<'a> {
+    /// Histories keyed by ids, as a checkpoint holds them.
+    Saved(&'a [SavedPair], &'a [SavedWallContact]),
+    /// The lists being replaced: `previous[s]` is the slot particle s had when they were built
+    /// ([`NOT_LISTED`] for one inserted since).
+    Previous(&'a [u32]),
 }
 
 /// Everything that determines the future of a run, for checkpoints. Restoring it continues the
@@ -581,11 +591,13 @@ impl Simulation {
     fn rebuild(&mut self) {
         self.timers.rebuilds += 1;
         // Between builds particles are only appended (flagged ones are removed below).
-        let inserted = self.particles.len() > self.ws.reference.len();
-        let (saved_pairs, saved_walls) =
-            self.ws.carried.take().unwrap_or_else(|| {
-                (self.pairs.saved(&self.particles.id), self.wall_contacts.saved(&self.particles.id))
-            });
+        let listed = self.ws.reference.len();
+        let inserted = self.particles.len() > listed;
+        let carried = self.ws.carried.take();
+        // Each particle's slot in the lists being replaced (built over the first `listed`
+        // slots), followed through the removals and the re-sort below.
+        let mut previous: Vec<u32> =
+            (0..self.particles.len()).map(|s| if s < listed { s as u32 } else { NOT_LISTED }).collect();
 
         // Particles found inside a wall's solid or outside the space it encloses have escaped.
         let walls = &self.walls;
@@ -631,6 +643,7 @@ impl Simulation {
                 }
             }
             self.particles.retain_slots(&keep);
+            previous = previous.into_iter().zip(&keep).filter_map(|(p, &k)| k.then_some(p)).collect();
             self.ws.pending_removal.clear();
         }
 
@@ -650,12 +663,17 @@ impl Simulation {
         if resort {
             self.ws.rebuilds_since_sort = 0;
             self.particles.permute(&grid.order);
+            previous = grid.order.iter().map(|&k| previous[k as usize]).collect();
             grid.follow_permutation();
         }
         self.ws.fast = self.fast_classes();
         self.timers.fast_skin_rebuilds += u64::from(!self.ws.fast.is_empty());
         let reference = self.particles.position.clone();
-        self.build_lists(&grid, &reference, &saved_pairs, &saved_walls);
+        let source = match &carried {
+            Some((pairs, walls)) => HistorySource::Saved(pairs, walls),
+            None => HistorySource::Previous(&previous),
+        };
+        self.build_lists(&grid, &reference, source);
         self.ws.reference = reference;
         self.ws.built_at = self.time;
         self.ws.active_at_build = self.ws.poses.iter().map(|p| p.active).collect();
@@ -683,24 +701,14 @@ impl Simulation {
     }
 
     /// Lists candidate pairs and particle–wall entries for particles at `positions` (binned in
-    /// `grid`) with the walls at their current poses, carrying over the saved histories. The
-    /// skins are those of [`Workspace::fast`].
-    fn build_lists(
-        &mut self,
-        grid: &CellGrid,
-        positions: &[DVec3],
-        saved_pairs: &[SavedPair],
-        saved_walls: &[SavedWallContact],
-    ) {
+    /// `grid`) with the walls at their current poses, carrying over the histories of `source`.
+    /// The skins are those of [`Workspace::fast`].
+    fn build_lists(&mut self, grid: &CellGrid, positions: &[DVec3], source: HistorySource) {
         let skins =
             Skins { slow: self.settings.skin, fast: FAST_SKIN_FACTOR * self.settings.skin, is_fast: &self.ws.fast };
         let domain = self.settings.domain;
         let p = &self.particles;
         let pairs = pairs_from_grid(grid, positions, &p.radius, &skins, &domain);
-        let order = IdOrder::of(&p.id);
-        self.pairs.rebuild(&pairs, &p.id, &order, saved_pairs);
-        self.pairs.mark_wrapping(positions, &domain, skins.fast);
-
         let poses = &self.ws.poses;
         let walls = &self.walls;
         const CHUNK: usize = 1024;
@@ -726,7 +734,18 @@ impl Simulation {
             })
             .collect::<Vec<_>>()
             .concat();
-        self.wall_contacts.rebuild(&entries, &p.id, &order, saved_walls);
+        match source {
+            HistorySource::Saved(saved_pairs, saved_walls) => {
+                let order = IdOrder::of(&p.id);
+                self.pairs.rebuild(&pairs, &p.id, &order, saved_pairs);
+                self.wall_contacts.rebuild(&entries, &p.id, &order, saved_walls);
+            }
+            HistorySource::Previous(previous) => {
+                self.pairs.rebuild_from_previous(&pairs, previous);
+                self.wall_contacts.rebuild_from_previous(&entries, previous);
+            }
+        }
+        self.pairs.mark_wrapping(positions, &domain, skins.fast);
     }
 
     /// The state that determines the rest of the run (see [`Snapshot`]), borrowed from the
@@ -780,7 +799,7 @@ impl Simulation {
         let r_max = self.particles.radius.iter().copied().fold(0.0, f64::max);
         let reference = std::mem::take(&mut self.ws.reference);
         let grid = CellGrid::build(&reference, 2.0 * r_max + self.settings.skin, &self.settings.domain);
-        self.build_lists(&grid, &reference, &s.pairs, &s.wall_contacts);
+        self.build_lists(&grid, &reference, HistorySource::Saved(&s.pairs, &s.wall_contacts));
         self.ws.reference = reference;
         // Which candidate pairs touch is part of the state: exactly those with saved history.
         self.ws.poses = self.wall_poses();
