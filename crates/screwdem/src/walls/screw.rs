@@ -253,6 +253,12 @@ impl WallGeometry for Screw {
         if p.z < d.start - reach || p.z > d.end + reach {
             return;
         }
+        // Every feature lies within r ≤ R_f, so a centre at radius ρ is at least ρ − R_f from
+        // the screw: a pellet in the hopper or the throat is left at once.
+        let rho = (p.x * p.x + p.y * p.y).sqrt();
+        if rho - d.flight_radius >= reach {
+            return;
+        }
         if p.z > d.end {
             let (distance, normal) = self.end_face(p);
             if distance < reach {
@@ -260,7 +266,6 @@ impl WallGeometry for Screw {
             }
             return;
         }
-        let rho = (p.x * p.x + p.y * p.y).sqrt();
         let psi = p.y.atan2(p.x);
         let u = self.axial_offset(psi, p.z);
         let half = 0.5 * d.axial_flight_width;
