@@ -483,6 +483,10 @@ fn extruder_figures(
     if discharged && spectrum_peak_hz.is_none() {
         warnings.push("throughput spectrum: fewer than 4 rate samples in the window".into());
     }
+    let flight_frequency = f64::from(ex.starts) * ex.screw_rpm / 60.0;
+    if let Some(warning) = discharged.then(|| aliasing_warning(flight_frequency, scenario.output.interval)).flatten() {
+        warnings.push(warning);
+    }
     let friction = |name: &str| -> Option<f64> {
         let wall = scenario.walls.iter().find(|w| w.name == name)?;
         let feed = scenario.feeders.first().map(|f| f.material).or(scenario.groups.first().map(|g| g.material))?;
@@ -514,6 +518,22 @@ fn extruder_figures(
         }),
         warnings,
     )
+}
+
+/// A warning when the flights' passing frequency f = p·N/60 (Hz) is at or above the Nyquist
+/// frequency 1/(2Δt) of output rows `interval` = Δt (s) apart: a discharge pulsing at f then
+/// shows in the rate spectra (the exit's and the planes') at an alias |f − k/Δt|, not at f.
+fn aliasing_warning(flight_frequency: f64, interval: f64) -> Option<String> {
+    let nyquist = 0.5 / interval;
+    (flight_frequency >= nyquist).then(|| {
+        let alias = (flight_frequency - (flight_frequency * interval).round() / interval).abs();
+        format!(
+            "throughput spectrum: the flights pass at {flight_frequency:.3} Hz, at or above the Nyquist frequency \
+             {nyquist:.3} Hz of the output rows (output.interval = {interval} s), so pulses at that frequency \
+             show at the alias {alias:.3} Hz; set output.interval below {:.3e} s to resolve them",
+            0.5 / flight_frequency
+        )
+    })
 }
 
 /// The Darnell–Mol prediction of an extruder scenario's geometry and speed for barrel and screw
@@ -894,7 +914,7 @@ fn drive(
 
 #[cfg(test)]
 mod tests {
-    use super::drive_torque;
+    use super::{aliasing_warning, drive_torque};
     use crate::test_support::{pellet, simulation, walton_laws};
     use screwdem::DVec3;
     use screwdem::walls::{Revolution, Rotation, Side, Wall};
@@ -919,6 +939,20 @@ mod tests {
             let expected = mu * k1 * overlap * (radius + 0.5 * overlap);
             let got = drive_torque(&sim);
             assert!((got / expected - 1.0).abs() < 1e-9, "rate {rate}: {got} vs {expected}");
+        }
+    }
+
+    /// Rows 0.05 s apart resolve pulses below 10 Hz: 100 rpm (1.67 Hz) passes quietly, 600 rpm
+    /// (10 Hz, the Nyquist frequency itself) and 700 rpm (11.67 Hz, seen at 20 − 11.67 =
+    /// 8.33 Hz) are warned of, as is a two-start screw at 400 rpm (13.3 Hz, seen at 6.67 Hz).
+    #[test]
+    fn pulses_above_the_nyquist_frequency_of_the_output_rows_are_warned_of() {
+        assert_eq!(aliasing_warning(100.0 / 60.0, 0.05), None);
+        assert_eq!(aliasing_warning(9.99, 0.05), None);
+        for (frequency, alias) in [(10.0, "10.000"), (700.0 / 60.0, "8.333"), (2.0 * 400.0 / 60.0, "6.667")] {
+            let warning = aliasing_warning(frequency, 0.05).expect("above the Nyquist frequency");
+            assert!(warning.contains(&format!("alias {alias} Hz")), "{warning}");
+            assert!(warning.contains("output.interval"), "{warning}");
         }
     }
 }
