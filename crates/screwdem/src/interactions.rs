@@ -329,7 +329,8 @@ impl PairContacts {
     /// ([`NOT_LISTED`] for one inserted since). A pair of two listed particles takes the history
     /// it had there, from whichever of the two owned it, turned to be seen from its new body i.
     /// The same lists and histories as [`Self::saved`] followed by [`Self::rebuild`], without
-    /// the saved list, its sort and the slots' id order.
+    /// the saved list, its sort and the slots' id order. The old list is held beside the new
+    /// one until it is built, then dropped (its buffers are not reused).
     pub fn rebuild_from_previous(&mut self, pairs: &[(u32, u32)], previous: &[u32]) {
         let old = PreviousPairs {
             first: std::mem::take(&mut self.first),
@@ -599,7 +600,9 @@ impl WallContacts {
     /// Replaces the entries as [`Self::rebuild`] does, carrying the histories over from the
     /// entries it replaces: `previous[s]` is the slot that particle s had in them
     /// ([`NOT_LISTED`] for one inserted since). The same entries and feature slots as
-    /// [`Self::saved`] followed by [`Self::rebuild`], without the saved list and its sort.
+    /// [`Self::saved`] followed by [`Self::rebuild`], without the saved list and its sort. The
+    /// old entries' walls, feature slots and offsets are held beside the new ones until those
+    /// are built.
     pub fn rebuild_from_previous(&mut self, entries: &[(u32, u16)], previous: &[u32]) {
         let old_wall = std::mem::take(&mut self.wall);
         let old_slots = std::mem::take(&mut self.slots);
@@ -630,8 +633,7 @@ impl WallContacts {
         n: usize,
         slots_of: impl Fn(u32, u16) -> [FeatureSlot; MAX_FEATURES] + Sync,
     ) {
-        // The buffers are refilled in place, so the old entries' memory is not held beside the
-        // new ones.
+        // The buffers left are refilled in place.
         self.particle.clear();
         self.particle.extend(entries.iter().map(|e| e.0));
         self.wall.clear();

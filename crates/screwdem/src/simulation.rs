@@ -247,6 +247,10 @@ pub struct Simulation {
     pub feeders: Vec<Feeder>,
     /// Contact heat conduction; `None` keeps temperatures fixed.
     pub heat: Option<HeatModel>,
+    /// The particles, by slot. Between steps their values may be changed in place, but slots
+    /// are added only by [`Simulation::insert`] and never removed or re-ordered from outside:
+    /// until the next rebuild the contact lists know the particles by slot (the rebuild
+    /// carries their histories over through the slots they had).
     pub particles: Particles,
     /// Simulated time (s).
     pub time: f64,
