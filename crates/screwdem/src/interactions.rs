@@ -329,20 +329,34 @@ impl PairContacts {
     /// ([`NOT_LISTED`] for one inserted since). A pair of two listed particles takes the history
     /// it had there, from whichever of the two owned it, turned to be seen from its new body i.
     /// The same lists and histories as [`Self::saved`] followed by [`Self::rebuild`], without
-    /// the saved list, its sort and the slots' id order. The old list is held beside the new
-    /// one until it is built, then dropped (its buffers are not reused).
+    /// the saved list, its sort and the slots' id order. Only the touching pairs are copied out
+    /// of the old list ([`TouchingPairs`]); its buffers are refilled in place.
     pub fn rebuild_from_previous(&mut self, pairs: &[(u32, u32)], previous: &[u32]) {
-        let old = PreviousPairs {
-            first: std::mem::take(&mut self.first),
-            j: std::mem::take(&mut self.j),
-            contact: std::mem::take(&mut self.contact),
-            block_start: std::mem::take(&mut self.block_start),
-            pools: std::mem::take(&mut self.pools),
-        };
+        let old = self.touching_by_owner();
         self.replace(pairs, previous.len(), |i, j| match (previous[i], previous[j]) {
             (NOT_LISTED, _) | (_, NOT_LISTED) => None,
             (a, b) => old.history(a, b),
         });
+    }
+
+    /// The touching pairs of this list by the slot that owns them, with their histories (seen
+    /// from the owner), in pair order.
+    fn touching_by_owner(&self) -> TouchingPairs {
+        let n = self.first.len().saturating_sub(1);
+        let mut old = TouchingPairs { offsets: Vec::with_capacity(n + 1), partner: Vec::new(), history: Vec::new() };
+        old.offsets.push(0);
+        for (b, pool) in self.pools.iter().enumerate() {
+            for i in self.block_start[b] as usize..self.block_start[b + 1] as usize {
+                for k in self.first[i] as usize..self.first[i + 1] as usize {
+                    if self.contact[k] != NOT_TOUCHING {
+                        old.partner.push(self.j[k]);
+                        old.history.push(*pool.get(self.contact[k]));
+                    }
+                }
+                old.offsets.push(old.partner.len() as u32);
+            }
+        }
+        old
     }
 
     /// Lists `pairs` (distinct pairs of distinct slots among `n`, see [`Self::rebuild`]), each
@@ -429,34 +443,24 @@ impl PairContacts {
     }
 }
 
-/// The list a rebuild replaces ([`PairContacts::rebuild_from_previous`]), looked up by its slots.
-struct PreviousPairs {
-    first: Vec<u32>,
-    j: Vec<u32>,
-    contact: Vec<u32>,
-    block_start: Vec<u32>,
-    pools: Vec<ContactPool>,
+/// The touching pairs of a list a rebuild replaces ([`PairContacts::rebuild_from_previous`]):
+/// those owned by old slot s are `offsets[s]..offsets[s + 1]` of `partner` and `history`, each
+/// history seen from s.
+struct TouchingPairs {
+    offsets: Vec<u32>,
+    partner: Vec<u32>,
+    history: Vec<ContactHistory>,
 }
 
-impl PreviousPairs {
-    /// The history of the pair of slots `a` and `b`, seen from `a`, if it touched: the pair is
-    /// listed once, among the pairs of whichever slot owned it.
+impl TouchingPairs {
+    /// The history of the pair of old slots `a` and `b`, seen from `a`, if it touched: the pair
+    /// is listed once, under whichever slot owned it.
     fn history(&self, a: u32, b: u32) -> Option<ContactHistory> {
-        let listed_under = |i: u32, j: u32| {
-            let pairs = self.first[i as usize] as usize..self.first[i as usize + 1] as usize;
-            self.j[pairs.clone()].iter().position(|&x| x == j).map(|k| pairs.start + k)
+        let under = |i: u32, j: u32| {
+            let range = self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize;
+            self.partner[range.clone()].iter().position(|&x| x == j).map(|k| self.history[range.start + k])
         };
-        let (k, owner, turned) = match listed_under(a, b) {
-            Some(k) => (k, a, false),
-            None => (listed_under(b, a)?, b, true),
-        };
-        let c = self.contact[k];
-        if c == NOT_TOUCHING {
-            return None;
-        }
-        let block = self.block_start.partition_point(|&start| start <= owner) - 1;
-        let history = *self.pools[block].get(c);
-        Some(if turned { history.seen_from_other_body() } else { history })
+        under(a, b).or_else(|| under(b, a).map(ContactHistory::seen_from_other_body))
     }
 }
 
@@ -600,28 +604,35 @@ impl WallContacts {
     /// Replaces the entries as [`Self::rebuild`] does, carrying the histories over from the
     /// entries it replaces: `previous[s]` is the slot that particle s had in them
     /// ([`NOT_LISTED`] for one inserted since). The same entries and feature slots as
-    /// [`Self::saved`] followed by [`Self::rebuild`], without the saved list and its sort. The
-    /// old entries' walls, feature slots and offsets are held beside the new ones until those
-    /// are built.
+    /// [`Self::saved`] followed by [`Self::rebuild`], without the saved list and its sort. Only
+    /// the touching features are copied out of the old entries; the buffers are refilled in
+    /// place.
     pub fn rebuild_from_previous(&mut self, entries: &[(u32, u16)], previous: &[u32]) {
-        let old_wall = std::mem::take(&mut self.wall);
-        let old_slots = std::mem::take(&mut self.slots);
-        let old_offsets = std::mem::take(&mut self.offsets);
-        self.replace(entries, previous.len(), |s, w| {
-            let p = previous[s as usize];
-            let range = match p {
-                NOT_LISTED => 0..0,
-                p => old_offsets[p as usize] as usize..old_offsets[p as usize + 1] as usize,
-            };
-            match old_wall[range.clone()].iter().position(|&x| x == w) {
-                Some(k) => {
-                    // Features in the order of their ids, the empty slots (NO_FEATURE) last.
-                    let mut slots = old_slots[range.start + k];
-                    slots.sort_by_key(|slot| slot.feature);
-                    slots
-                }
-                None => [FeatureSlot::default(); MAX_FEATURES],
+        // The touching features of each old slot's entries, in entry order.
+        let n = self.offsets.len().saturating_sub(1);
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut held: Vec<(u16, FeatureSlot)> = Vec::new();
+        offsets.push(0u32);
+        for p in 0..n {
+            for k in self.offsets[p] as usize..self.offsets[p + 1] as usize {
+                held.extend(
+                    self.slots[k].iter().filter(|slot| slot.feature != NO_FEATURE).map(|&slot| (self.wall[k], slot)),
+                );
             }
+            offsets.push(held.len() as u32);
+        }
+        self.replace(entries, previous.len(), |s, w| {
+            let mut slots = [FeatureSlot::default(); MAX_FEATURES];
+            let p = previous[s as usize];
+            if p != NOT_LISTED {
+                let mine = held[offsets[p as usize] as usize..offsets[p as usize + 1] as usize].iter();
+                for (slot, (_, h)) in slots.iter_mut().zip(mine.filter(|(wall, _)| *wall == w)) {
+                    *slot = *h;
+                }
+                // Features in the order of their ids, the empty slots (NO_FEATURE) last.
+                slots.sort_by_key(|slot| slot.feature);
+            }
+            slots
         });
     }
 
@@ -633,7 +644,8 @@ impl WallContacts {
         n: usize,
         slots_of: impl Fn(u32, u16) -> [FeatureSlot; MAX_FEATURES] + Sync,
     ) {
-        // The buffers left are refilled in place.
+        // The buffers are refilled in place, so the old entries' memory is not held beside the
+        // new ones.
         self.particle.clear();
         self.particle.extend(entries.iter().map(|e| e.0));
         self.wall.clear();
