@@ -699,6 +699,30 @@ mod tests {
         (ids, pairs)
     }
 
+    /// Whether pair (i, j) of [`chain`] touches in the tests below: every third.
+    fn touches(i: usize, j: usize) -> bool {
+        (i + j).is_multiple_of(3)
+    }
+
+    /// The saved histories of the touching pairs of [`chain`], sorted by key, each holding
+    /// `value` of its two ids.
+    fn saved_touching(
+        ids: &[ParticleId],
+        pairs: &[(u32, u32)],
+        value: impl Fn(ParticleId, ParticleId) -> f64,
+    ) -> Vec<SavedPair> {
+        let mut saved: Vec<SavedPair> = pairs
+            .iter()
+            .filter(|&&(i, j)| touches(i as usize, j as usize))
+            .map(|&(i, j)| {
+                let (x, y) = (ids[i as usize], ids[j as usize]);
+                SavedPair { a: x.min(y), b: x.max(y), history: history(value(x, y)) }
+            })
+            .collect();
+        saved.sort_by_key(|s| (s.a, s.b));
+        saved
+    }
+
     /// Over several blocks, the carried histories land in the pools of their body i's block,
     /// each pair finds its own, seen from its body i, and saving gives back exactly what was
     /// carried.
@@ -706,17 +730,8 @@ mod tests {
     fn rebuild_carries_histories_into_the_blocks_pools_and_saves_them_back() {
         let n = 3 * MIN_PAIR_BLOCK as u32 + 17;
         let (ids, pairs) = chain(n);
-        // Every third pair touches; its history holds the sum of its ids.
-        let touches = |i: usize, j: usize| (i + j).is_multiple_of(3);
-        let mut saved: Vec<SavedPair> = pairs
-            .iter()
-            .filter(|&&(i, j)| touches(i as usize, j as usize))
-            .map(|&(i, j)| {
-                let (x, y) = (ids[i as usize], ids[j as usize]);
-                SavedPair { a: x.min(y), b: x.max(y), history: history((x + y) as f64) }
-            })
-            .collect();
-        saved.sort_by_key(|s| (s.a, s.b));
+        // Its history holds the sum of its ids.
+        let saved = saved_touching(&ids, &pairs, |x, y| (x + y) as f64);
         let mut contacts = PairContacts::default();
         contacts.rebuild(&pairs, &ids, &IdOrder::of(&ids), &saved);
         assert_eq!(contacts.block_count(), 3, "the pairs reach 2 slots: blocks of at least {MIN_PAIR_BLOCK}");
@@ -775,16 +790,7 @@ mod tests {
     fn carrying_over_by_previous_slots_matches_carrying_over_by_ids() {
         let n = 3 * MIN_PAIR_BLOCK as u32 + 17;
         let (ids, pairs) = chain(n);
-        let touches = |i: usize, j: usize| (i + j).is_multiple_of(3);
-        let mut saved: Vec<SavedPair> = pairs
-            .iter()
-            .filter(|&&(i, j)| touches(i as usize, j as usize))
-            .map(|&(i, j)| {
-                let (x, y) = (ids[i as usize], ids[j as usize]);
-                SavedPair { a: x.min(y), b: x.max(y), history: history((x + 3 * y) as f64) }
-            })
-            .collect();
-        saved.sort_by_key(|s| (s.a, s.b));
+        let saved = saved_touching(&ids, &pairs, |x, y| (x + 3 * y) as f64);
         let mut old = PairContacts::default();
         old.rebuild(&pairs, &ids, &IdOrder::of(&ids), &saved);
 
