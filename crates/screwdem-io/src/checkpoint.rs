@@ -10,21 +10,18 @@
 //! encoded bytes in memory.
 
 use crate::output::{CsvTable, write_atomic_with};
-use screwdem::particles::ParticleId;
 use screwdem::simulation::Snapshot;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 use std::fs::File;
 use std::io::{self, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 /// Magic bytes; the last one is the format number, raised whenever the payload's layout or
 /// meaning changes (formats up to 9 wrote it as an ASCII digit, later ones as the number itself;
-/// format 12 saves each pair's history seen from its lower id instead of its lower slot).
-const MAGIC: &[u8; 12] = b"SCRWDEMCKPT\x0c";
-/// The format before, read too: the same layout, with each pair's history seen from the
-/// particle in its lower slot ([`see_pairs_from_lower_ids`] turns them on reading).
-const SLOT_ORIENTED_FORMAT: u8 = 11;
+/// format 12 saves each pair's history seen from its lower id instead of its lower slot, format
+/// 13 no longer saves the particles' force and torque of the last step, which every step
+/// recomputes before it uses them).
+const MAGIC: &[u8; 12] = b"SCRWDEMCKPT\x0d";
 /// How many checkpoints are kept.
 pub const KEEP: usize = 2;
 /// Folder of the checkpoints inside a run's output folder.
@@ -142,7 +139,7 @@ fn decode(bytes: &[u8]) -> Result<Checkpoint<'static>, String> {
     if bytes.len() < 24 || bytes[..11] != MAGIC[..11] {
         return Err("not a screwdem checkpoint (bad header)".into());
     }
-    if bytes[11] != MAGIC[11] && bytes[11] != SLOT_ORIENTED_FORMAT {
+    if bytes[11] != MAGIC[11] {
         return Err(format!(
             "written in checkpoint format {} by another screwdem version; this one reads format {}",
             format_number(bytes[11]),
@@ -158,27 +155,7 @@ fn decode(bytes: &[u8]) -> Result<Checkpoint<'static>, String> {
     if crc32fast::hash(payload) != crc {
         return Err("checksum mismatch (corrupt)".into());
     }
-    let mut checkpoint: Checkpoint = postcard::from_bytes(payload).map_err(|e| format!("unreadable payload: {e}"))?;
-    if bytes[11] == SLOT_ORIENTED_FORMAT {
-        see_pairs_from_lower_ids(&mut checkpoint.snapshot);
-    }
-    Ok(checkpoint)
-}
-
-/// Turns the pair histories of a format-11 snapshot, each seen from the particle in its lower
-/// slot of `snapshot.particles` (the slots it was written with), to be seen from the lower id,
-/// as [`SavedPair`](screwdem::interactions::SavedPair) has them now: exactly the histories the
-/// run held, so it goes on as it would have.
-fn see_pairs_from_lower_ids(snapshot: &mut Snapshot) {
-    let slot_of: HashMap<ParticleId, usize> =
-        snapshot.particles.id.iter().enumerate().map(|(s, &id)| (id, s)).collect();
-    for pair in snapshot.pairs.to_mut() {
-        if let (Some(a), Some(b)) = (slot_of.get(&pair.a), slot_of.get(&pair.b))
-            && a > b
-        {
-            pair.history = pair.history.seen_from_other_body();
-        }
-    }
+    postcard::from_bytes(payload).map_err(|e| format!("unreadable payload: {e}"))
 }
 
 /// Checkpoint files in `run_dir`, newest first.
@@ -284,35 +261,6 @@ mod tests {
         assert_eq!(read, written);
         assert!(postcard::to_allocvec(&read).unwrap() == payload, "owned and borrowed encodings differ");
         std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    /// A format-11 checkpoint (histories seen from the lower slot) reads with each history
-    /// seen from the lower id: turned where the lower slot holds the higher id, as is where it
-    /// holds the lower one. The current format reads as written.
-    #[test]
-    fn a_slot_oriented_checkpoint_reads_with_histories_seen_from_the_lower_id() {
-        let sim = sliding_pair();
-        // A sheared contact, its spring seen from id 0.
-        let mut seen_from_id_0 = sim.saved_pairs()[0];
-        seen_from_id_0.history.tangential.vector = DVec3::new(0.0, 1e-3, 0.0);
-        for swap in [false, true] {
-            let mut written = checkpoint_of(&sim);
-            written.snapshot.pairs.to_mut()[0] = seen_from_id_0;
-            if swap {
-                // Slot 0 holds id 1, so format 11 saw the pair from id 1.
-                written.snapshot.particles.to_mut().permute(&[1, 0]);
-                written.snapshot.pairs.to_mut()[0].history = seen_from_id_0.history.seen_from_other_body();
-            }
-            let payload = postcard::to_allocvec(&written).unwrap();
-            let mut bytes = MAGIC[..11].to_vec();
-            bytes.push(SLOT_ORIENTED_FORMAT);
-            bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-            bytes.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-            bytes.extend_from_slice(&payload);
-            assert_eq!(decode(&bytes).unwrap().snapshot.pairs[0], seen_from_id_0, "slots swapped: {swap}");
-            bytes[11] = MAGIC[11];
-            assert_eq!(decode(&bytes).unwrap().snapshot.pairs[0], written.snapshot.pairs[0], "slots swapped: {swap}");
-        }
     }
 
     /// A device that refuses the bytes gives its own error, not a generic serialisation one.

@@ -310,7 +310,7 @@ fn trajectory_rows(sim: &Simulation, ids: &[u64], table: &mut CsvTable) {
     let p = &sim.particles;
     for &id in ids {
         if let Some(s) = p.slot_of(id) {
-            let (x, v, w, f) = (p.position[s], p.velocity[s], p.angular_velocity[s], p.force[s]);
+            let (x, v, w, f) = (p.position[s], p.velocity[s], p.angular_velocity[s], sim.last_force(s));
             let temperature = p.temperature[s] - crate::scenario::CELSIUS_TO_KELVIN;
             table.push(vec![
                 sim.time,
@@ -339,7 +339,7 @@ fn vtk_frame(sim: &Simulation) -> Vec<u8> {
     let ids: Vec<i64> = p.id.iter().map(|&i| i as i64).collect();
     let coordination: Vec<i64> = with_particles.iter().zip(&with_walls).map(|(a, b)| (*a + *b) as i64).collect();
     let tracer: Vec<i64> = p.tracer.iter().map(|&t| t as i64).collect();
-    let force_magnitude: Vec<f64> = p.force.iter().map(|f| f.length()).collect();
+    let force_magnitude: Vec<f64> = (0..p.len()).map(|s| sim.last_force(s).length()).collect();
     let temperature_c: Vec<f64> = p.temperature.iter().map(|t| t - crate::scenario::CELSIUS_TO_KELVIN).collect();
     polydata(
         &p.position,

@@ -56,10 +56,6 @@ pub struct Particles {
     pub velocity: Vec<DVec3>,
     /// Angular velocity (rad/s), staggered like `velocity`.
     pub angular_velocity: Vec<DVec3>,
-    /// Total force of the last step (N), gravity included.
-    pub force: Vec<DVec3>,
-    /// Total torque of the last step about the centre (N·m).
-    pub torque: Vec<DVec3>,
     /// Temperature (K).
     pub temperature: Vec<f64>,
     /// Material index.
@@ -99,8 +95,6 @@ impl Particles {
         self.position.push(p.position);
         self.velocity.push(if p.frozen { DVec3::ZERO } else { p.velocity });
         self.angular_velocity.push(if p.frozen { DVec3::ZERO } else { p.angular_velocity });
-        self.force.push(DVec3::ZERO);
-        self.torque.push(DVec3::ZERO);
         self.temperature.push(p.temperature);
         self.material.push(p.material);
         self.tracer.push(p.tracer);
@@ -126,8 +120,6 @@ impl Particles {
         retain(&mut self.position, keep);
         retain(&mut self.velocity, keep);
         retain(&mut self.angular_velocity, keep);
-        retain(&mut self.force, keep);
-        retain(&mut self.torque, keep);
         retain(&mut self.temperature, keep);
         retain(&mut self.material, keep);
         retain(&mut self.tracer, keep);
@@ -149,8 +141,6 @@ impl Particles {
         apply(&mut self.position, order);
         apply(&mut self.velocity, order);
         apply(&mut self.angular_velocity, order);
-        apply(&mut self.force, order);
-        apply(&mut self.torque, order);
         apply(&mut self.temperature, order);
         apply(&mut self.material, order);
         apply(&mut self.tracer, order);

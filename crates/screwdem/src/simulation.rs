@@ -174,6 +174,29 @@ struct Workspace {
     /// Histories restored from a snapshot taken while a rebuild was due; the next rebuild
     /// carries them over instead of the (empty) lists'.
     carried: Option<(Vec<SavedPair>, Vec<SavedWallContact>)>,
+    /// Whether the lists' pair sums and wall outputs hold the evaluation of the last step (not
+    /// before the first step, nor from a rebuild or a restore until the next step's).
+    loads_evaluated: bool,
+}
+
+/// What one particle received at one evaluation, added up as the integration adds it: the pair
+/// sum, then the wall entries' sum, then the weight m·g.
+struct Loads {
+    /// Total force (N).
+    force: DVec3,
+    /// Total torque about the centre (N·m).
+    torque: DVec3,
+    /// Total heat flow into the particle (W).
+    heat: f64,
+}
+
+impl Loads {
+    #[inline(always)]
+    fn on(pairs: &PairContacts, walls: &WallContacts, s: usize, weight: DVec3) -> Self {
+        let (fp, tp, qp) = pairs.gather(s);
+        let (fw, tw, qw) = walls.gather(s);
+        Self { force: fp + fw + weight, torque: tp + tw, heat: qp + qw }
+    }
 }
 
 /// Where a rebuild takes the contact histories from.
@@ -349,6 +372,17 @@ impl Simulation {
         self.walls.iter().map(|w| w.pose(self.time)).collect()
     }
 
+    /// Total force on the particle in slot `s` at the last step (N, gravity included), added up
+    /// exactly as the step's integration added it. Zero before its first step and between a
+    /// restore and the next step: the forces are recomputed every step, not saved.
+    pub fn last_force(&self, s: usize) -> DVec3 {
+        if !self.ws.loads_evaluated || s >= self.pairs.sums.len() {
+            return DVec3::ZERO;
+        }
+        let weight = self.particles.mass[s] * self.settings.gravity;
+        Loads::on(&self.pairs, &self.wall_contacts, s, weight).force
+    }
+
     /// Forces and torques on each wall from the last step.
     pub fn wall_loads(&self) -> &[WallLoad] {
         &self.ws.wall_loads
@@ -428,6 +462,7 @@ impl Simulation {
         t = self.timers.lap(Stage::WallForces, t);
 
         let scan = self.gather_and_integrate();
+        self.ws.loads_evaluated = true;
         t = self.timers.lap(Stage::Integrate, t);
 
         self.steps += 1;
@@ -486,53 +521,39 @@ impl Simulation {
         // 1/c_p per material, when heat is conducted.
         let inverse_heat_capacity: Option<Vec<f64>> =
             self.heat.as_ref().map(|h| h.materials.iter().map(|m| 1.0 / m.heat_capacity).collect());
-        let Particles {
-            mass,
-            inertia,
-            frozen,
-            material,
-            force,
-            torque,
-            velocity,
-            angular_velocity,
-            position,
-            temperature,
-            ..
-        } = &mut self.particles;
+        let Particles { mass, inertia, frozen, material, velocity, angular_velocity, position, temperature, .. } =
+            &mut self.particles;
         // Pieces of `CHUNK` slots in parallel, each a plain loop (so that the per-particle work
         // is compiled inline into it, whatever the compiler decides for closures), scanned into
         // one `MotionScan` per piece and joined in slot order.
         const CHUNK: usize = 1024;
-        force
+        velocity
             .par_chunks_mut(CHUNK)
-            .zip(torque.par_chunks_mut(CHUNK))
-            .zip(velocity.par_chunks_mut(CHUNK))
             .zip(angular_velocity.par_chunks_mut(CHUNK))
             .zip(position.par_chunks_mut(CHUNK))
             .zip(temperature.par_chunks_mut(CHUNK))
             .enumerate()
-            .map(|(chunk, (((((force, torque), velocity), angular_velocity), position), temperature))| {
+            .map(|(chunk, (((velocity, angular_velocity), position), temperature))| {
                 let mut scan = MotionScan::default();
-                let slots = (chunk * CHUNK..).zip(force.iter_mut().zip(torque.iter_mut())).zip(
+                let slots = (chunk * CHUNK..).zip(
                     velocity
                         .iter_mut()
                         .zip(angular_velocity.iter_mut())
                         .zip(position.iter_mut().zip(temperature.iter_mut())),
                 );
-                for ((s, (f, tq)), ((v, w), (x, temp))) in slots {
-                    let (fp, tp, qp) = pairs.gather(s);
-                    let (fw, tw, qw) = walls.gather(s);
-                    *f = fp + fw + mass[s] * gravity;
-                    *tq = tp + tw;
+                for (s, ((v, w), (x, temp))) in slots {
+                    // Used here and gone: the forces are not stored (Self::last_force
+                    // recomputes one the same way for the outputs).
+                    let loads = Loads::on(pairs, walls, s, mass[s] * gravity);
                     let dt_over_mass = dt / mass[s];
                     if let Some(inv_c) = &inverse_heat_capacity {
                         // m·c_p·dT/dt = Σ q (explicit Euler, every step).
-                        *temp += (qp + qw) * dt_over_mass * inv_c[material[s] as usize];
+                        *temp += loads.heat * dt_over_mass * inv_c[material[s] as usize];
                     }
                     if !frozen[s] {
-                        *v += *f * dt_over_mass;
+                        *v += loads.force * dt_over_mass;
                         *x += *v * dt;
-                        *w += *tq * (dt / inertia[s]);
+                        *w += loads.torque * (dt / inertia[s]);
                     }
                     if !sinks.is_empty()
                         && let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(*x)))
@@ -594,6 +615,7 @@ impl Simulation {
     /// Rebuilds the neighbour list (see the module docs), applying pending removals.
     fn rebuild(&mut self) {
         self.timers.rebuilds += 1;
+        self.ws.loads_evaluated = false;
         // Between builds particles are only appended (flagged ones are removed below).
         let listed = self.ws.reference.len();
         let inserted = self.particles.len() > listed;
@@ -792,6 +814,7 @@ impl Simulation {
         self.ws.pending_removal = s.pending_removal.into_owned();
         self.ws.fast = s.fast_at_build.into_owned();
         self.ws.carried = None;
+        self.ws.loads_evaluated = false;
         if s.needs_rebuild || self.ws.reference.len() != self.particles.len() {
             self.ws.needs_rebuild = true;
             self.ws.carried = Some((s.pairs.into_owned(), s.wall_contacts.into_owned()));

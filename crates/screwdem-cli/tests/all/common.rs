@@ -150,7 +150,7 @@ pub fn record_collision(sim: &mut Simulation, overlap: impl Fn(&Particles) -> f6
             return c;
         }
         sim.step().expect("stable step");
-        let force = sim.particles.force[0].length();
+        let force = sim.last_force(0).length();
         if alpha > 0.0 {
             c.overlap_steps += 1;
             c.max_overlap = c.max_overlap.max(alpha);

@@ -214,3 +214,56 @@ fn wall_load_is_the_moment_of_the_contact_forces() {
     assert!((load.torque - torque).length() <= 1e-12 * scale, "torque {:?} vs {torque:?}", load.torque);
     assert!(torque.length() > 1e-3 * scale, "the torques do not cancel: the test has something to check");
 }
+
+/// The force a particle reports for the last step (`Simulation::last_force`, what the outputs
+/// write) is the one the step integrated: m·(v_new − v_old)/Δt for every pellet of a dense,
+/// spinning gas falling onto a floor under gravity (pair and wall contacts, the weight), to
+/// 1e-9 of the largest force plus the weight's round-off. It is zero before the first step and
+/// after a restore until the next step, since forces are recomputed, not saved; a restored run
+/// then reports what the uninterrupted one does, bit for bit.
+#[test]
+fn the_last_force_is_the_one_each_step_integrated() {
+    let mut rng = SplitMix64(5);
+    let (side, pitch) = (5, 3.7e-3);
+    let spheres: Vec<NewParticle> =
+        gas(&mut rng, side, pitch, DVec3::new(0.0, 0.0, 0.0), |_| DVec3::new(0.0, -0.5, 0.0));
+    let mut s = settings(time_step(), 0.2 * R_MAX, Domain::default());
+    s.gravity = DVec3::new(0.0, -9.81, 0.0);
+    let law = walton_law(K1, RESTITUTION, FRICTION);
+    let build = |s: &screwdem::simulation::Settings| simulation(*s, law, vec![floor()], &spheres);
+    let mut sim = build(&s);
+    let n = sim.particles.len();
+    assert!((0..n).all(|k| sim.last_force(k) == DVec3::ZERO), "no step yet, no force");
+    let dt = s.dt;
+    let (mut pair_steps, mut wall_steps, mut worst) = (0, 0, 0.0f64);
+    for step in 0..3000 {
+        let before = sim.particles.velocity.clone();
+        sim.step().expect("stable step");
+        let (pairs, walls) = sim.contact_counts();
+        pair_steps += usize::from(pairs > 0);
+        wall_steps += usize::from(walls > 0);
+        let p = &sim.particles;
+        let largest = (0..n).map(|k| sim.last_force(k).length()).fold(0.0, f64::max);
+        for (k, v_old) in before.iter().enumerate() {
+            let integrated = p.mass[k] * (p.velocity[k] - *v_old) / dt;
+            let error = (integrated - sim.last_force(k)).length();
+            worst = worst.max(error / largest);
+            assert!(
+                error <= 1e-9 * largest + 1e-12 * p.mass[k] * 9.81,
+                "step {step}, slot {k}: integrated {integrated} against reported {}",
+                sim.last_force(k)
+            );
+        }
+    }
+    eprintln!("last force: {pair_steps} steps with pair contacts, {wall_steps} with wall contacts, worst {worst:.1e}");
+    assert!(pair_steps > 100 && wall_steps > 100, "the gas must collide and reach the floor");
+
+    let mut restored = build(&s);
+    restored.restore(sim.snapshot());
+    assert!((0..n).all(|k| restored.last_force(k) == DVec3::ZERO), "forces are not saved");
+    sim.step().expect("stable step");
+    restored.step().expect("stable step");
+    for k in 0..n {
+        assert_eq!(restored.last_force(k), sim.last_force(k), "slot {k} after the restored step");
+    }
+}
