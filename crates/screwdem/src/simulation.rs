@@ -11,7 +11,8 @@
 //! 2. **pair forces**, block by block in phases, straight into each particle's pair sum
 //!    ([`PairContacts`]), and 3. **wall forces**, each entry into its own output slot;
 //! 4. **integrate**: every particle adds its pair sum and gathers its wall slots in a fixed
-//!    order, adds gravity, and takes a
+//!    order, adds gravity ([`Loads`]; the sums are used there and not stored, and
+//!    [`Simulation::last_force`] adds them up again for the outputs), and takes a
 //!    leapfrog step: v(t+Δt/2) = v(t−Δt/2) + F(t)/m·Δt, x(t+Δt) = x(t) + v(t+Δt/2)·Δt, and the
 //!    same for ω with torque over I; in the same pass (the particle's state still in cache)
 //!    it flags particles in sinks or outside the domain, notes non-finite values and the
