@@ -11,7 +11,7 @@ use crate::common::*;
 use screwdem::contact::ContactLaw;
 use screwdem::domain::Domain;
 use screwdem::particles::{NewParticle, Particles};
-use screwdem::{DVec3, Simulation};
+use screwdem::{DVec3, Settings, Simulation};
 
 const K1: f64 = 1.0e5;
 const RESTITUTION: f64 = 0.5;
@@ -225,12 +225,11 @@ fn wall_load_is_the_moment_of_the_contact_forces() {
 fn the_last_force_is_the_one_each_step_integrated() {
     let mut rng = SplitMix64(5);
     let (side, pitch) = (5, 3.7e-3);
-    let spheres: Vec<NewParticle> =
-        gas(&mut rng, side, pitch, DVec3::new(0.0, 0.0, 0.0), |_| DVec3::new(0.0, -0.5, 0.0));
+    let spheres: Vec<NewParticle> = gas(&mut rng, side, pitch, DVec3::ZERO, |_| DVec3::new(0.0, -0.5, 0.0));
     let mut s = settings(time_step(), 0.2 * R_MAX, Domain::default());
     s.gravity = DVec3::new(0.0, -9.81, 0.0);
     let law = walton_law(K1, RESTITUTION, FRICTION);
-    let build = |s: &screwdem::simulation::Settings| simulation(*s, law, vec![floor()], &spheres);
+    let build = |s: &Settings| simulation(*s, law, vec![floor()], &spheres);
     let mut sim = build(&s);
     let n = sim.particles.len();
     assert!((0..n).all(|k| sim.last_force(k) == DVec3::ZERO), "no step yet, no force");
