@@ -171,14 +171,32 @@ pub(super) fn check_coordination_speed(ctx: &mut Ctx) -> Result<Section, String>
             .verdict(if series.len() >= 3 { Verdict::of(monotone) } else { Verdict::NotMeasured }),
     );
     let row = Row::new("1120 rpm: most common contact count", "1 (\"binary collisions\")", source).tol("exactly 1");
-    s.rows.push(match means.iter().find(|m| m.0 == 1120.0) {
+    let touching_row = Row::new(
+        "1120 rpm: most common count of the pellets touching something (count ≥ 1)",
+        "1, if the paper's histogram left out the pellets in free flight (it does not say)",
+        source,
+    );
+    match means.iter().find(|m| m.0 == 1120.0) {
         Some((_, _, h)) if h.len() >= 2 => {
             let [(mode, share), (next, next_share)] = two_most_common(h);
-            row.ours(format!("{mode} ({:.1} %), then {next} ({:.1} %)", 100.0 * share, 100.0 * next_share))
-                .verdict(Verdict::of(mode == 1))
+            s.rows.push(
+                row.ours(format!("{mode} ({:.1} %), then {next} ({:.1} %)", 100.0 * share, 100.0 * next_share))
+                    .verdict(Verdict::of(mode == 1)),
+            );
+            s.rows.push(match most_common_touching(h) {
+                Some(([(mode, share), (next, next_share)], free)) => touching_row
+                    .ours(format!(
+                        "{mode} ({:.1} % of them), then {next} ({:.1} %); {:.1} % of all pellets touch nothing",
+                        100.0 * share,
+                        100.0 * next_share,
+                        100.0 * free
+                    ))
+                    .verdict(Verdict::Info),
+                None => touching_row,
+            });
         }
-        _ => row,
-    });
+        _ => s.rows.extend([row, touching_row]),
+    }
     if let Some(f) = ctx.figure("coordination_speed", &plot) {
         s.figures.push((f, "Distribution of contacts per pellet at each speed (paper Fig. 7).".into()));
     }
@@ -191,6 +209,20 @@ fn two_most_common(histogram: &[Option<f64>]) -> [(usize, f64); 2] {
     let mut by_share: Vec<(usize, f64)> = histogram.iter().map(|x| x.unwrap_or(0.0)).enumerate().collect();
     by_share.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
     [by_share[0], by_share[1]]
+}
+
+/// The two most common counts among the pellets that touch something (count ≥ 1), with their
+/// shares of those pellets, and the share of all pellets touching nothing; `None` when fewer
+/// than two counts above 0 are in the histogram or no pellet touches anything.
+fn most_common_touching(histogram: &[Option<f64>]) -> Option<([(usize, f64); 2], f64)> {
+    let touching = histogram.get(1..).filter(|t| t.len() >= 2)?;
+    let total: f64 = touching.iter().map(|x| x.unwrap_or(0.0)).sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let [(mode, share), (next, next_share)] = two_most_common(touching);
+    let free = histogram[0].unwrap_or(0.0);
+    Some(([(mode + 1, share / total), (next + 1, next_share / total)], free))
 }
 
 pub(super) fn check_velocity(ctx: &mut Ctx) -> Result<Section, String> {
@@ -976,7 +1008,7 @@ impl FlattenNan for Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::two_most_common;
+    use super::{most_common_touching, two_most_common};
 
     /// The 1120 rpm histogram of the 3.5 s run (docs/validation.md): 0 contacts most common,
     /// then 1; a tie goes to the lower count, and a missing share counts as none.
@@ -986,5 +1018,17 @@ mod tests {
         assert_eq!(two_most_common(&h), [(0, 0.261), (1, 0.168)]);
         let tie = [Some(0.1), Some(0.4), None, Some(0.4)];
         assert_eq!(two_most_common(&tie), [(1, 0.4), (3, 0.4)]);
+    }
+
+    /// Among the touching pellets of the 3.5 s run's histogram the count 1 is the most common,
+    /// its share taken of the touching pellets only; without touching pellets there is none.
+    #[test]
+    fn most_common_touching_leaves_out_the_free_pellets() {
+        let h = [Some(0.25), Some(0.3), Some(0.15), Some(0.2), Some(0.1)];
+        let ([(mode, share), (next, next_share)], free) = most_common_touching(&h).unwrap();
+        assert_eq!((mode, next, free), (1, 3, 0.25));
+        assert!((share - 0.4).abs() < 1e-15 && (next_share - 0.2 / 0.75).abs() < 1e-15);
+        assert_eq!(most_common_touching(&[Some(1.0), Some(0.0), None]), None);
+        assert_eq!(most_common_touching(&[Some(0.5), Some(0.5)]), None);
     }
 }
