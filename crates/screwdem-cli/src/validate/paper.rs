@@ -1020,8 +1020,9 @@ mod tests {
         assert_eq!(two_most_common(&tie), [(1, 0.4), (3, 0.4)]);
     }
 
-    /// Among the touching pellets of the 3.5 s run's histogram the count 1 is the most common,
-    /// its share taken of the touching pellets only; without touching pellets there is none.
+    /// A histogram shaped like 1120 rpm's (0 contacts most common, then 1): among the touching
+    /// pellets 1 is the most common, its share taken of those pellets only; with no touching
+    /// pellet, or fewer than two counts above 0, there is no answer.
     #[test]
     fn most_common_touching_leaves_out_the_free_pellets() {
         let h = [Some(0.25), Some(0.3), Some(0.15), Some(0.2), Some(0.1)];
