@@ -329,34 +329,57 @@ impl PairContacts {
     /// ([`NOT_LISTED`] for one inserted since). A pair of two listed particles takes the history
     /// it had there, from whichever of the two owned it, turned to be seen from its new body i.
     /// The same lists and histories as [`Self::saved`] followed by [`Self::rebuild`], without
-    /// the saved list, its sort and the slots' id order. Only the touching pairs are copied out
-    /// of the old list ([`TouchingPairs`]); its buffers are refilled in place.
+    /// the saved list, its sort and the slots' id order. The old pools are taken out of the
+    /// list and indexed by owner ([`TouchingPairs`]); each history is copied once, into its new
+    /// pool.
     pub fn rebuild_from_previous(&mut self, pairs: &[(u32, u32)], previous: &[u32]) {
-        let old = self.touching_by_owner();
+        let old = self.take_touching_by_owner();
         self.replace(pairs, previous.len(), |i, j| match (previous[i], previous[j]) {
             (NOT_LISTED, _) | (_, NOT_LISTED) => None,
             (a, b) => old.history(a, b),
         });
     }
 
-    /// The touching pairs of this list by the slot that owns them, with their histories (seen
-    /// from the owner), in pair order.
-    fn touching_by_owner(&self) -> TouchingPairs {
+    /// Takes the pools out of this list and indexes its touching pairs by the slot that owns
+    /// them, in pair order. Block by block in parallel: a count per slot, its prefix sum, then
+    /// each block writes its own range of the index.
+    fn take_touching_by_owner(&mut self) -> TouchingPairs {
         let n = self.first.len().saturating_sub(1);
-        let mut old = TouchingPairs { offsets: Vec::with_capacity(n + 1), partner: Vec::new(), history: Vec::new() };
-        old.offsets.push(0);
-        for (b, pool) in self.pools.iter().enumerate() {
-            for i in self.block_start[b] as usize..self.block_start[b + 1] as usize {
-                for k in self.first[i] as usize..self.first[i + 1] as usize {
-                    if self.contact[k] != NOT_TOUCHING {
-                        old.partner.push(self.j[k]);
-                        old.history.push(*pool.get(self.contact[k]));
+        let (first, j, contact) = (&self.first, &self.j, &self.contact);
+        let touching_of =
+            |i: usize| contact[first[i] as usize..first[i + 1] as usize].iter().filter(|&&c| c != NOT_TOUCHING);
+        let counts: Vec<u32> =
+            (0..n).into_par_iter().with_min_len(1024).map(|i| touching_of(i).count() as u32).collect();
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0u32);
+        for c in counts {
+            offsets.push(offsets.last().copied().unwrap_or(0) + c);
+        }
+        let total = offsets.last().copied().unwrap_or(0) as usize;
+        let (mut partner, mut entry) = (vec![0u32; total], vec![(0u32, 0u32); total]);
+        // Each block's piece of the index: the entries of its slots, which are contiguous.
+        let mut pieces = Vec::with_capacity(self.pools.len());
+        let (mut partner_rest, mut entry_rest) = (&mut partner[..], &mut entry[..]);
+        for w in self.block_start.windows(2) {
+            let len = (offsets[w[1] as usize] - offsets[w[0] as usize]) as usize;
+            let (p, p_rest) = std::mem::take(&mut partner_rest).split_at_mut(len);
+            let (e, e_rest) = std::mem::take(&mut entry_rest).split_at_mut(len);
+            (partner_rest, entry_rest) = (p_rest, e_rest);
+            pieces.push((w[0] as usize..w[1] as usize, p, e));
+        }
+        pieces.into_par_iter().enumerate().for_each(|(b, (slots, partner, entry))| {
+            let mut at = 0;
+            for i in slots {
+                for k in first[i] as usize..first[i + 1] as usize {
+                    if contact[k] != NOT_TOUCHING {
+                        partner[at] = j[k];
+                        entry[at] = (b as u32, contact[k]);
+                        at += 1;
                     }
                 }
-                old.offsets.push(old.partner.len() as u32);
             }
-        }
-        old
+        });
+        TouchingPairs { offsets, partner, entry, pools: std::mem::take(&mut self.pools) }
     }
 
     /// Lists `pairs` (distinct pairs of distinct slots among `n`, see [`Self::rebuild`]), each
@@ -444,12 +467,13 @@ impl PairContacts {
 }
 
 /// The touching pairs of a list a rebuild replaces ([`PairContacts::rebuild_from_previous`]):
-/// those owned by old slot s are `offsets[s]..offsets[s + 1]` of `partner` and `history`, each
-/// history seen from s.
+/// those owned by old slot s are `offsets[s]..offsets[s + 1]` of `partner` and `entry`, each
+/// entry the (block, index) of its history, seen from s, in the old list's `pools`.
 struct TouchingPairs {
     offsets: Vec<u32>,
     partner: Vec<u32>,
-    history: Vec<ContactHistory>,
+    entry: Vec<(u32, u32)>,
+    pools: Vec<ContactPool>,
 }
 
 impl TouchingPairs {
@@ -458,7 +482,10 @@ impl TouchingPairs {
     fn history(&self, a: u32, b: u32) -> Option<ContactHistory> {
         let under = |i: u32, j: u32| {
             let range = self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize;
-            self.partner[range.clone()].iter().position(|&x| x == j).map(|k| self.history[range.start + k])
+            self.partner[range.clone()].iter().position(|&x| x == j).map(|k| {
+                let (block, index) = self.entry[range.start + k];
+                *self.pools[block as usize].get(index)
+            })
         };
         under(a, b).or_else(|| under(b, a).map(ContactHistory::seen_from_other_body))
     }

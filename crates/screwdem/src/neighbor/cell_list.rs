@@ -299,44 +299,63 @@ fn pairs_with_images(
                     grid.stencil(cell, 1, &mut stencil);
                     stencil_of = cell;
                 }
-                found.clear();
+                // Every member is tested and written; only a slow partner of higher slot within
+                // the cutoff advances the count. Without branches on the outcome, which is close
+                // to a coin toss for j > i when the slots are not in cell order, the test costs
+                // less than the mispredictions it would take.
+                let (x_i, r_i) = (positions[i], radii[i] + skins.slow);
+                let mut count = 0;
                 for &c in &stencil {
                     if in_cell_order && c < cell {
                         continue;
                     }
                     let members = &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
+                    if found.len() < count + members.len() {
+                        found.resize(count + members.len(), 0);
+                    }
                     for &j in members {
-                        let j = j as usize;
-                        if j <= i || skins.fast_at(j) {
-                            continue;
-                        }
+                        let s = j as usize;
                         // Both slow: (s_i + s_j)/2 is the slow skin itself.
-                        let cutoff = radii[i] + radii[j] + skins.slow;
-                        if images.nearest(positions[i] - positions[j]).length_squared() < cutoff * cutoff {
-                            found.push(j as u32);
-                        }
+                        let cutoff = r_i + radii[s];
+                        let near = images.nearest(x_i - positions[s]).length_squared() < cutoff * cutoff;
+                        found[count] = j;
+                        count += usize::from(near & (s > i) & !skins.fast_at(s));
                     }
                 }
+                let found = &mut found[..count];
                 found.sort_unstable();
                 local.extend(found.iter().map(|&j| (i as u32, j)));
             }
             (local, from_fast)
         })
         .collect();
-    let mut from_fast: Vec<(u32, u32)> = chunks.iter().flat_map(|c| c.1.iter().copied()).collect();
-    let slow: Vec<(u32, u32)> = chunks.into_iter().flat_map(|c| c.0).collect();
-    if from_fast.is_empty() {
-        return slow;
-    }
     // Each pair with a fast particle was found once (by the fast one, or by the lower-numbered
-    // of two fast ones); merge them into the ordered list.
+    // of two fast ones); merged into the ordered list chunk by chunk, in parallel: a pair's lower
+    // slot lies in one chunk, whose slow pairs are those of its slots in order.
+    let mut from_fast: Vec<(u32, u32)> = chunks.iter().flat_map(|c| c.1.iter().copied()).collect();
     from_fast.sort_unstable();
-    let mut merged = Vec::with_capacity(slow.len() + from_fast.len());
-    let (mut a, mut b) = (slow.into_iter().peekable(), from_fast.into_iter().peekable());
-    while let (Some(x), Some(y)) = (a.peek(), b.peek()) {
-        merged.push(if x < y { a.next() } else { b.next() }.expect("peeked"));
-    }
-    merged.extend(a);
-    merged.extend(b);
-    merged
+    let from_fast = &from_fast;
+    let fast_in = |chunk: usize| {
+        let of_lower = |limit: usize| from_fast.partition_point(|&(a, _)| (a as usize) < limit);
+        &from_fast[of_lower(chunk * CHUNK)..of_lower((chunk + 1) * CHUNK)]
+    };
+    let pieces: Vec<Vec<(u32, u32)>> = chunks
+        .into_par_iter()
+        .enumerate()
+        .map(|(chunk, (slow, _))| {
+            let fast = fast_in(chunk);
+            if fast.is_empty() {
+                return slow;
+            }
+            let mut merged = Vec::with_capacity(slow.len() + fast.len());
+            let (mut a, mut b) = (slow.into_iter().peekable(), fast.iter().copied().peekable());
+            while let (Some(x), Some(y)) = (a.peek(), b.peek()) {
+                merged.push(if x < y { a.next() } else { b.next() }.expect("peeked"));
+            }
+            merged.extend(a);
+            merged.extend(b);
+            merged
+        })
+        .collect();
+    pieces.concat()
 }
