@@ -333,8 +333,10 @@ impl Housing {
         self.half_width + (y - self.rim_height).max(0.0) * self.undercut_slope
     }
 
-    /// The barrel piece: face contact, or boundary contact on the rim of the opening.
-    fn barrel(&self, p: DVec3) -> (f64, DVec3, Option<EdgeRule>) {
+    /// The barrel piece: face contact, or boundary contact on the rim of the opening; a centre
+    /// over the opening that lies higher than `reach` above the barrel's top (every rim point
+    /// has y ≤ R) is left at once, without the rim's trigonometry.
+    fn barrel(&self, p: DVec3, reach: f64) -> (f64, DVec3, Option<EdgeRule>) {
         let d = &self.dims;
         let r = d.barrel_radius;
         let half_l = 0.5 * d.opening_length;
@@ -350,6 +352,9 @@ impl Housing {
         }
         if !in_hole {
             return (r - rho, -e_r, None);
+        }
+        if p.y - r >= reach {
+            return (f64::INFINITY, -e_r, Some(EdgeRule::Drop));
         }
         // Closest point on the rim: two straight lines and the downstream arc.
         let (w, yw) = (self.half_width, self.rim_height);
@@ -407,7 +412,7 @@ impl WallGeometry for Housing {
                 n += 1;
             }
         };
-        add(BARREL, self.barrel(p));
+        add(BARREL, self.barrel(p, reach));
         // Throat and hopper pieces only matter near or above the opening.
         let near_opening = p.y > self.rim_height - reach
             && p.z < 0.5 * d.opening_length + reach + (p.y - d.throat_top).max(0.0) * self.hopper_slope;
@@ -534,6 +539,40 @@ mod tests {
             }
         }
         assert!(checked > 500, "only {checked} points near the rims");
+    }
+
+    /// Over the opening the barrel answers only for its rim; a centre higher than `reach`
+    /// above the barrel's top is left without the rim's search. Wherever the rim lies within
+    /// reach (the search with no such limit finds it), the limited search reports it at the
+    /// same distance, and it leaves out only points the rim is out of reach of: on a grid over
+    /// the downstream arc's crown, where the rim comes highest.
+    #[test]
+    fn the_rim_is_left_only_where_it_is_out_of_reach() {
+        let h = paper_housing();
+        let (r, half_l) = (h.dimensions().barrel_radius, 0.5 * h.dimensions().opening_length);
+        let reach = 2.5e-3;
+        let (mut within, mut left) = (0, 0);
+        for i in 0..41 {
+            for j in 0..41 {
+                for k in 0..21 {
+                    let p = DVec3::new(
+                        -6e-3 + 12e-3 * i as f64 / 40.0,
+                        r - 2e-3 + 8e-3 * j as f64 / 40.0,
+                        half_l - 6e-3 + 5.9e-3 * k as f64 / 20.0,
+                    );
+                    let (limited, _, _) = h.barrel(p, reach);
+                    let (full, _, _) = h.barrel(p, f64::INFINITY);
+                    if full < reach {
+                        assert_eq!(limited, full, "at {p:?}");
+                        within += 1;
+                    } else {
+                        assert!(limited >= reach, "at {p:?}: {limited} against {full}");
+                    }
+                    left += usize::from(limited == f64::INFINITY);
+                }
+            }
+        }
+        assert!(within > 1000 && left > 1000, "{within} points within reach, {left} left out");
     }
 
     /// Points in the barrel, the throat and the hopper are inside; points behind the back wall,
