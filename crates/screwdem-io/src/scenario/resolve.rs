@@ -538,7 +538,9 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
         Some(v) => ctx.positive(&phys.key("reference_speed"), v, "m/s")?,
         None => extruder_info.as_ref().map_or(1.0, |e| e.tip_speed.max(1.0)),
     };
-    let settings = Settings { dt, gravity, skin, domain, resort_every: 4 };
+    // Re-sorted at every rebuild: the candidate search then skips the stencil's lower cells, about
+    // half of what it would test (docs/performance.md, round 27).
+    let settings = Settings { dt, gravity, skin, domain, resort_every: 1 };
     if domain.any_periodic() {
         let cutoff = 2.0 * r_max + skin;
         let lengths = domain.lengths();
