@@ -478,16 +478,16 @@ struct TouchingPairs {
 
 impl TouchingPairs {
     /// The history of the pair of old slots `a` and `b`, seen from `a`, if it touched: the pair
-    /// is listed once, under whichever slot owned it.
+    /// is listed once, under the slot that owned it in the old list (`owner_and_partner` over
+    /// its slot count), so only that slot's pairs are searched.
     fn history(&self, a: u32, b: u32) -> Option<ContactHistory> {
-        let under = |i: u32, j: u32| {
-            let range = self.offsets[i as usize] as usize..self.offsets[i as usize + 1] as usize;
-            self.partner[range.clone()].iter().position(|&x| x == j).map(|k| {
-                let (block, index) = self.entry[range.start + k];
-                *self.pools[block as usize].get(index)
-            })
-        };
-        under(a, b).or_else(|| under(b, a).map(ContactHistory::seen_from_other_body))
+        let ring = (self.offsets.len() - 1) as u32;
+        let (owner, partner) = owner_and_partner(a, b, ring);
+        let range = self.offsets[owner as usize] as usize..self.offsets[owner as usize + 1] as usize;
+        let k = self.partner[range.clone()].iter().position(|&x| x == partner)?;
+        let (block, index) = self.entry[range.start + k];
+        let history = *self.pools[block as usize].get(index);
+        Some(if owner == a { history } else { history.seen_from_other_body() })
     }
 }
 
