@@ -184,17 +184,28 @@ impl ContactPool {
         self.histories.len() - self.free.len()
     }
 
-    /// Empties the pool for a new list and opens, in pair order, a contact for each pair whose
-    /// history was carried over (`carried`, one item per pair of the block), writing its index
-    /// into `contact` (left [`NOT_TOUCHING`] for the others). Keeps an eighth more room, so
-    /// that contacts starting before the next rebuild rarely grow the buffer.
-    fn refill(&mut self, contact: &mut [u32], carried: impl Iterator<Item = Option<ContactHistory>>) {
+    /// Empties the pool for a new list and opens, in pair order, a contact for each pair of the
+    /// block's `slots` (as body i; slot i's pairs are `first[i]..first[i + 1]` of `j`, this
+    /// block's starting at `contact[0]`) whose history `history_of(i, j)` was carried over,
+    /// writing its index into `contact` (left [`NOT_TOUCHING`] for the others). Keeps an eighth
+    /// more room, so that contacts starting before the next rebuild rarely grow the buffer.
+    fn refill(
+        &mut self,
+        slots: std::ops::Range<usize>,
+        first: &[u32],
+        j: &[u32],
+        contact: &mut [u32],
+        history_of: &impl Fn(usize, usize) -> Option<ContactHistory>,
+    ) {
         self.histories.clear();
         self.free.clear();
-        for (c, history) in contact.iter_mut().zip(carried) {
-            if let Some(history) = history {
-                *c = self.histories.len() as u32;
-                self.histories.push(history);
+        let k0 = first[slots.start] as usize;
+        for i in slots {
+            for k in first[i] as usize..first[i + 1] as usize {
+                if let Some(history) = history_of(i, j[k] as usize) {
+                    contact[k - k0] = self.histories.len() as u32;
+                    self.histories.push(history);
+                }
             }
         }
         release_spare(&mut self.histories);
@@ -414,11 +425,7 @@ impl PairContacts {
         let (first, j, history_of) = (&self.first, &self.j, &history_of);
         let blocks: Vec<_> =
             self.pools.iter_mut().zip(block_pieces(&self.block_start, first, &mut self.contact)).collect();
-        blocks.into_par_iter().for_each(|(pool, (slots, contact))| {
-            let carried = slots
-                .flat_map(|i| (first[i] as usize..first[i + 1] as usize).map(move |k| history_of(i, j[k] as usize)));
-            pool.refill(contact, carried);
-        });
+        blocks.into_par_iter().for_each(|(pool, (slots, contact))| pool.refill(slots, first, j, contact, history_of));
         self.sums.clear();
         self.sums.resize(n, PairSum::default());
         release_spare(&mut self.j);
