@@ -340,21 +340,21 @@ impl PairContacts {
     /// ([`NOT_LISTED`] for one inserted since). A pair of two listed particles takes the history
     /// it had there, from whichever of the two owned it, turned to be seen from its new body i.
     /// The same lists and histories as [`Self::saved`] followed by [`Self::rebuild`], without
-    /// the saved list, its sort and the slots' id order. The old pools are taken out of the
-    /// list and indexed by owner ([`TouchingPairs`]); each history is copied once, into its new
-    /// pool.
+    /// the saved list, its sort and the slots' id order. Only the touching pairs are copied out
+    /// of the old list ([`TouchingPairs`]); its buffers are refilled in place.
     pub fn rebuild_from_previous(&mut self, pairs: &[(u32, u32)], previous: &[u32]) {
-        let old = self.take_touching_by_owner();
+        let old = self.touching_by_owner();
         self.replace(pairs, previous.len(), |i, j| match (previous[i], previous[j]) {
             (NOT_LISTED, _) | (_, NOT_LISTED) => None,
             (a, b) => old.history(a, b),
         });
     }
 
-    /// Takes the pools out of this list and indexes its touching pairs by the slot that owns
-    /// them, in pair order. Block by block in parallel: a count per slot, its prefix sum, then
-    /// each block writes its own range of the index.
-    fn take_touching_by_owner(&mut self) -> TouchingPairs {
+    /// The touching pairs of this list by the slot that owns them, with their histories (seen
+    /// from the owner), in pair order. Block by block in parallel: a count per slot, its prefix
+    /// sum, then each block copies its pairs into its own range. The pools stay in the list, to
+    /// be refilled in place.
+    fn touching_by_owner(&self) -> TouchingPairs {
         let n = self.first.len().saturating_sub(1);
         let (first, j, contact) = (&self.first, &self.j, &self.contact);
         let touching_of =
@@ -367,30 +367,30 @@ impl PairContacts {
             offsets.push(offsets.last().copied().unwrap_or(0) + c);
         }
         let total = offsets.last().copied().unwrap_or(0) as usize;
-        let (mut partner, mut entry) = (vec![0u32; total], vec![(0u32, 0u32); total]);
-        // Each block's piece of the index: the entries of its slots, which are contiguous.
+        let (mut partner, mut history) = (vec![0u32; total], vec![ContactHistory::default(); total]);
+        // Each block's piece: the entries of its slots, which are contiguous.
         let mut pieces = Vec::with_capacity(self.pools.len());
-        let (mut partner_rest, mut entry_rest) = (&mut partner[..], &mut entry[..]);
-        for w in self.block_start.windows(2) {
+        let (mut partner_rest, mut history_rest) = (&mut partner[..], &mut history[..]);
+        for (pool, w) in self.pools.iter().zip(self.block_start.windows(2)) {
             let len = (offsets[w[1] as usize] - offsets[w[0] as usize]) as usize;
             let (p, p_rest) = std::mem::take(&mut partner_rest).split_at_mut(len);
-            let (e, e_rest) = std::mem::take(&mut entry_rest).split_at_mut(len);
-            (partner_rest, entry_rest) = (p_rest, e_rest);
-            pieces.push((w[0] as usize..w[1] as usize, p, e));
+            let (h, h_rest) = std::mem::take(&mut history_rest).split_at_mut(len);
+            (partner_rest, history_rest) = (p_rest, h_rest);
+            pieces.push((pool, w[0] as usize..w[1] as usize, p, h));
         }
-        pieces.into_par_iter().enumerate().for_each(|(b, (slots, partner, entry))| {
+        pieces.into_par_iter().for_each(|(pool, slots, partner, history)| {
             let mut at = 0;
             for i in slots {
                 for k in first[i] as usize..first[i + 1] as usize {
                     if contact[k] != NOT_TOUCHING {
                         partner[at] = j[k];
-                        entry[at] = (b as u32, contact[k]);
+                        history[at] = *pool.get(contact[k]);
                         at += 1;
                     }
                 }
             }
         });
-        TouchingPairs { offsets, partner, entry, pools: std::mem::take(&mut self.pools) }
+        TouchingPairs { offsets, partner, history }
     }
 
     /// Lists `pairs` (distinct pairs of distinct slots among `n`, see [`Self::rebuild`]), each
@@ -474,13 +474,12 @@ impl PairContacts {
 }
 
 /// The touching pairs of a list a rebuild replaces ([`PairContacts::rebuild_from_previous`]):
-/// those owned by old slot s are `offsets[s]..offsets[s + 1]` of `partner` and `entry`, each
-/// entry the (block, index) of its history, seen from s, in the old list's `pools`.
+/// those owned by old slot s are `offsets[s]..offsets[s + 1]` of `partner` and `history`, each
+/// history seen from s.
 struct TouchingPairs {
     offsets: Vec<u32>,
     partner: Vec<u32>,
-    entry: Vec<(u32, u32)>,
-    pools: Vec<ContactPool>,
+    history: Vec<ContactHistory>,
 }
 
 impl TouchingPairs {
@@ -492,8 +491,7 @@ impl TouchingPairs {
         let (owner, partner) = owner_and_partner(a, b, ring);
         let range = self.offsets[owner as usize] as usize..self.offsets[owner as usize + 1] as usize;
         let k = self.partner[range.clone()].iter().position(|&x| x == partner)?;
-        let (block, index) = self.entry[range.start + k];
-        let history = *self.pools[block as usize].get(index);
+        let history = self.history[range.start + k];
         Some(if owner == a { history } else { history.seen_from_other_body() })
     }
 }
