@@ -19,7 +19,9 @@
 //! - `at rest`: velocities and spins zeroed (the friction law's branches of a still bed).
 //!
 //! Run with `cargo run --release -p screwdem-io --example pair_stage -- RUN_DIR [REPEATS]
-//! [THREADS]`.
+//! [THREADS]`. `PAIR_STAGE_ONLY=label,label` keeps only the variants named (for example
+//! `PAIR_STAGE_ONLY="as saved"` under `valgrind --tool=callgrind`, to count one variant's
+//! instructions).
 
 use glam::DVec3;
 use rand::SeedableRng;
@@ -91,6 +93,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Variant::new("shuffled", &sim, shuffled, &saved, heat, Some(skin)),
         Variant::new("at rest", &sim, still, &saved, heat, Some(skin)),
     ];
+    if let Ok(only) = std::env::var("PAIR_STAGE_ONLY") {
+        let wanted: Vec<&str> = only.split(',').map(str::trim).collect();
+        if let Some(unknown) = wanted.iter().find(|w| !variants.iter().any(|v| v.label == **w)) {
+            let known: Vec<&str> = variants.iter().map(|v| v.label).collect();
+            return Err(format!("PAIR_STAGE_ONLY names `{unknown}`; the variants are: {}", known.join(", ")).into());
+        }
+        variants.retain(|v| wanted.contains(&v.label));
+    }
     // Round-robin, so that a change in the machine's speed falls on every variant alike.
     for _ in 0..repeats {
         for v in &mut variants {

@@ -4,13 +4,16 @@
 //! added up in a fixed order, so results are bit-identical whatever the thread count.
 
 use crate::contact::heat::HeatModel;
-use crate::contact::{ContactPoint, LawTable};
+use crate::contact::{
+    ContactForce, ContactHistory, ContactLaw, ContactPoint, LawTable, NormalModel, SpringDamping, SpringStiffness,
+    TangentialModel, Unloading,
+};
 use crate::domain::{Domain, Images, NearestImage, NoImages};
 use crate::interactions::{
     ContactPool, FeatureSlot, NO_FEATURE, NOT_TOUCHING, PairContacts, PairSum, WallContacts, WallOutput, block_pieces,
     pair_phases,
 };
-use crate::particles::Particles;
+use crate::particles::{MaterialId, Particles};
 use crate::walls::{Wall, WallPose};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -115,25 +118,171 @@ pub fn pair_forces(
         block_sums.push(s);
     }
     let (j, first, block_start) = (&j[..], &first[..], &block_start[..]);
-    let shared = Shared { p, j, first, laws, dt, heat };
     let images = domain.any_periodic().then(|| domain.images());
-    for phase in pair_phases(count) {
-        // Every block of a phase takes its own sums and the next block's: the phases are built
-        // so that none is taken twice.
-        let mut taken: Vec<Option<&mut [PairSum]>> = block_sums.iter_mut().map(|s| Some(&mut **s)).collect();
-        let jobs: Vec<BlockJob> = phase
-            .iter()
-            .map(|&b| {
-                let (pool, contacts) = own[b].take().expect("each block is in one phase");
-                let sums = taken[b].take().expect("a block's sums are taken once per phase");
-                let next = (count > 1).then(|| {
-                    let n = (b + 1) % count;
-                    (block_start[n] as usize, taken[n].take().expect("a block's sums are taken once per phase"))
-                });
-                BlockJob { start: block_start[b] as usize, pool, contacts, sums, next }
-            })
-            .collect();
-        jobs.into_par_iter().for_each(|job| evaluate_block(job, &shared, images.as_ref(), wraps));
+    let blocks = Blocks { own, block_sums, block_start, images: images.as_ref(), wraps };
+    let shared = Shared { p, j, first, dt, heat };
+    match one_particle_law(p, laws) {
+        Some(ContactLaw {
+            normal: NormalModel::WaltonBraun { k1, unloading: Unloading::Constant { k2 } },
+            tangential: TangentialModel::Walton { kt0, friction },
+        }) => blocks.evaluate(&shared, &WaltonBraunWalton { k1, k2, kt0, friction }),
+        Some(ContactLaw {
+            normal: NormalModel::Linear { kn, damping },
+            tangential:
+                TangentialModel::History {
+                    stiffness: SpringStiffness::Constant { kt },
+                    damping: SpringDamping::Mass { gamma },
+                    friction,
+                },
+        }) => blocks.evaluate(&shared, &LinearHistory { kn, damping, kt, gamma, friction }),
+        Some(law) => blocks.evaluate(&shared, &OneLaw(law)),
+        None => blocks.evaluate(&shared, laws),
+    }
+}
+
+/// The law of every particle pair when all particles are of one material; `None` with several
+/// materials (each pair then looks its law up), or with no particles.
+fn one_particle_law(p: &Particles, laws: &LawTable) -> Option<ContactLaw> {
+    let (&material, rest) = p.material.split_first()?;
+    rest.iter().all(|&m| m == material).then(|| *laws.law(material, material))
+}
+
+/// How the pair kernel finds and evaluates the contact law of a pair of materials. Besides the
+/// law table, one law for every pair ([`OneLaw`]), and the two that the presets use with their
+/// variant fixed where the kernel is compiled ([`WaltonBraunWalton`], [`LinearHistory`]): that
+/// kernel branches on no variant and keeps the law's constants at hand. Each evaluates
+/// [`ContactLaw::evaluate`], so all give the same bits.
+trait PairLaw: Sync {
+    fn evaluate(&self, a: MaterialId, b: MaterialId, c: &ContactPoint, h: &mut ContactHistory, dt: f64)
+    -> ContactForce;
+}
+
+impl PairLaw for LawTable {
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        a: MaterialId,
+        b: MaterialId,
+        c: &ContactPoint,
+        h: &mut ContactHistory,
+        dt: f64,
+    ) -> ContactForce {
+        self.law(a, b).evaluate(c, h, dt)
+    }
+}
+
+/// One law for every pair, whatever the materials.
+struct OneLaw(ContactLaw);
+
+impl PairLaw for OneLaw {
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        _: MaterialId,
+        _: MaterialId,
+        c: &ContactPoint,
+        h: &mut ContactHistory,
+        dt: f64,
+    ) -> ContactForce {
+        self.0.evaluate(c, h, dt)
+    }
+}
+
+/// Walton–Braun with a constant unloading stiffness k₂, and Walton's friction law (the paper's
+/// pellets).
+struct WaltonBraunWalton {
+    k1: f64,
+    k2: f64,
+    kt0: f64,
+    friction: f64,
+}
+
+impl PairLaw for WaltonBraunWalton {
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        _: MaterialId,
+        _: MaterialId,
+        c: &ContactPoint,
+        h: &mut ContactHistory,
+        dt: f64,
+    ) -> ContactForce {
+        let Self { k1, k2, kt0, friction } = *self;
+        ContactLaw {
+            normal: NormalModel::WaltonBraun { k1, unloading: Unloading::Constant { k2 } },
+            tangential: TangentialModel::Walton { kt0, friction },
+        }
+        .evaluate(c, h, dt)
+    }
+}
+
+/// A linear spring with a mass-proportional dashpot, and a constant-stiffness history spring
+/// (LAMMPS's `gran/hooke/history`, LIGGGHTS's `hooke/stiffness`).
+struct LinearHistory {
+    kn: f64,
+    damping: f64,
+    kt: f64,
+    gamma: f64,
+    friction: f64,
+}
+
+impl PairLaw for LinearHistory {
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        _: MaterialId,
+        _: MaterialId,
+        c: &ContactPoint,
+        h: &mut ContactHistory,
+        dt: f64,
+    ) -> ContactForce {
+        let Self { kn, damping, kt, gamma, friction } = *self;
+        ContactLaw {
+            normal: NormalModel::Linear { kn, damping },
+            tangential: TangentialModel::History {
+                stiffness: SpringStiffness::Constant { kt },
+                damping: SpringDamping::Mass { gamma },
+                friction,
+            },
+        }
+        .evaluate(c, h, dt)
+    }
+}
+
+/// The blocks of one pair evaluation, each with its contacts and sums, ready to be evaluated
+/// phase by phase.
+struct Blocks<'a, 'i> {
+    own: Vec<Option<(&'a mut ContactPool, &'a mut [u32])>>,
+    block_sums: Vec<&'a mut [PairSum]>,
+    block_start: &'a [u32],
+    images: Option<&'i Images>,
+    wraps: &'a [bool],
+}
+
+impl Blocks<'_, '_> {
+    /// Evaluates every block, phase by phase ([`pair_phases`]), the blocks of a phase in
+    /// parallel.
+    fn evaluate(mut self, shared: &Shared, laws: &impl PairLaw) {
+        let count = self.own.len();
+        let block_start = self.block_start;
+        for phase in pair_phases(count) {
+            // Every block of a phase takes its own sums and the next block's: the phases are
+            // built so that none is taken twice.
+            let mut taken: Vec<Option<&mut [PairSum]>> = self.block_sums.iter_mut().map(|s| Some(&mut **s)).collect();
+            let jobs: Vec<BlockJob> = phase
+                .iter()
+                .map(|&b| {
+                    let (pool, contacts) = self.own[b].take().expect("each block is in one phase");
+                    let sums = taken[b].take().expect("a block's sums are taken once per phase");
+                    let next = (count > 1).then(|| {
+                        let n = (b + 1) % count;
+                        (block_start[n] as usize, taken[n].take().expect("a block's sums are taken once per phase"))
+                    });
+                    BlockJob { start: block_start[b] as usize, pool, contacts, sums, next }
+                })
+                .collect();
+            jobs.into_par_iter().for_each(|job| evaluate_block(job, shared, laws, self.images, self.wraps));
+        }
     }
 }
 
@@ -142,7 +291,6 @@ struct Shared<'a> {
     p: &'a Particles,
     j: &'a [u32],
     first: &'a [u32],
-    laws: &'a LawTable,
     dt: f64,
     heat: Option<&'a HeatModel>,
 }
@@ -152,19 +300,19 @@ struct Shared<'a> {
 /// separation as it is ([`PairContacts::wraps`]; all of them when that is not known) reduces
 /// each separation to its nearest image; every other slot, and every slot of a domain without
 /// periodic axes, takes the separation as it is, which is then its nearest image bit for bit.
-fn evaluate_block(mut job: BlockJob, shared: &Shared, images: Option<&Images>, wraps: &[bool]) {
+fn evaluate_block(mut job: BlockJob, shared: &Shared, laws: &impl PairLaw, images: Option<&Images>, wraps: &[bool]) {
     let end = job.start + job.sums.len();
     for a in job.start..end {
         match images {
-            Some(images) if wraps.get(a).copied().unwrap_or(true) => evaluate_slot(a, &mut job, shared, images),
-            _ => evaluate_slot(a, &mut job, shared, &NoImages),
+            Some(images) if wraps.get(a).copied().unwrap_or(true) => evaluate_slot(a, &mut job, shared, laws, images),
+            _ => evaluate_slot(a, &mut job, shared, laws, &NoImages),
         }
     }
 }
 
 /// The pairs of slot `a` as body i, in pair order: both bodies' shares into the block's sums.
-fn evaluate_slot(a: usize, job: &mut BlockJob, shared: &Shared, images: &impl NearestImage) {
-    let Shared { p, j, first, laws, dt, heat } = *shared;
+fn evaluate_slot(a: usize, job: &mut BlockJob, shared: &Shared, laws: &impl PairLaw, images: &impl NearestImage) {
+    let Shared { p, j, first, dt, heat } = *shared;
     let BlockJob { start, pool, contacts, sums, next } = job;
     let (start, end) = (*start, *start + sums.len());
     let k0 = first[start] as usize;
@@ -204,7 +352,7 @@ fn evaluate_pair(
     i: &Body,
     p: &Particles,
     b: usize,
-    laws: &LawTable,
+    laws: &impl PairLaw,
     images: &impl NearestImage,
     dt: f64,
     heat: Option<&HeatModel>,
@@ -239,8 +387,7 @@ fn evaluate_pair(
         m_eff: reduced_mass(i, &j),
         r_eff: i.radius * j.radius / radius_sum,
     };
-    let law = laws.law(i.material, j.material);
-    let f = law.evaluate(&point, pool.get_mut(*contact), dt);
+    let f = laws.evaluate(i.material, j.material, &point, pool.get_mut(*contact), dt);
     let n_cross_ft = n.cross(f.tangential);
     let heat = heat.map_or(0.0, |h| {
         let radius = h.pair_radius(i.radius, j.radius, dist);
@@ -324,4 +471,100 @@ pub fn wall_forces(
                 }
             }
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::Unloading;
+    use crate::interactions::{IdOrder, SavedPair};
+    use crate::neighbor::{Skins, cell_list_pairs};
+    use crate::particles::NewParticle;
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64;
+
+    const RADIUS: f64 = 1.5e-3;
+
+    /// A jittered cubic bed of 6 × 6 × 6 pellets (pitch 1.98·R, so neighbours overlap), moving
+    /// and spinning at random, slot s of material `material(s)`, one pellet frozen.
+    fn bed(material: impl Fn(usize) -> MaterialId) -> Particles {
+        let mut rng = Pcg64::seed_from_u64(28);
+        let mut uniform = |a: f64| a * (2.0 * rng.random::<f64>() - 1.0);
+        let mut p = Particles::default();
+        for k in 0..216 {
+            let site = DVec3::new((k % 6) as f64, (k / 6 % 6) as f64, (k / 36) as f64) * 1.98 * RADIUS;
+            p.push(NewParticle {
+                position: site + DVec3::new(uniform(0.05), uniform(0.05), uniform(0.05)) * RADIUS,
+                velocity: DVec3::new(uniform(0.1), uniform(0.1), uniform(0.1)),
+                angular_velocity: DVec3::new(uniform(50.0), uniform(50.0), uniform(50.0)),
+                radius: RADIUS * (1.0 + uniform(0.02)),
+                density: 945.0,
+                material: material(k),
+                temperature: 298.15,
+                tracer: 0,
+                frozen: k == 100,
+            });
+        }
+        p
+    }
+
+    /// The pair sums and saved histories after three evaluations of `law` on [`bed`], the
+    /// pellets of one material or of two (every pair of materials with the same law).
+    fn three_steps(law: ContactLaw, materials: usize) -> (Vec<[u64; 7]>, Vec<SavedPair>) {
+        let p = bed(|s| (s % materials) as MaterialId);
+        let mut laws = LawTable::new(materials);
+        for a in 0..materials as MaterialId {
+            for b in a..materials as MaterialId {
+                laws.set(a, b, law);
+            }
+        }
+        let domain = Domain { bounds: None, periodic: [false; 3] };
+        let candidates = cell_list_pairs(&p.position, &p.radius, &Skins::uniform(0.1 * RADIUS), &domain);
+        let mut pairs = PairContacts::default();
+        pairs.rebuild(&candidates, &p.id, &IdOrder::of(&p.id), &[]);
+        for _ in 0..3 {
+            pair_forces(&mut pairs, &p, &laws, &domain, 4.7e-5, None);
+        }
+        let sums = pairs
+            .sums
+            .iter()
+            .map(|s| {
+                let (f, t) = (s.force, s.torque);
+                [f.x, f.y, f.z, t.x, t.y, t.z, s.heat].map(f64::to_bits)
+            })
+            .collect();
+        (sums, pairs.saved(&p.id))
+    }
+
+    /// The kernels compiled for one law of a known variant give the bits of the law table's
+    /// lookup, for the presets' two laws and for one of another kind.
+    #[test]
+    fn one_law_gives_the_bits_of_the_law_table() {
+        let laws = [
+            ContactLaw {
+                normal: NormalModel::WaltonBraun { k1: 375.0, unloading: Unloading::Constant { k2: 1500.0 } },
+                tangential: TangentialModel::Walton { kt0: 263.0, friction: 0.29 },
+            },
+            ContactLaw {
+                normal: NormalModel::Linear { kn: 375.0, damping: 3229.0 },
+                tangential: TangentialModel::History {
+                    stiffness: SpringStiffness::Constant { kt: 107.0 },
+                    damping: SpringDamping::Mass { gamma: 1500.0 },
+                    friction: 0.25,
+                },
+            },
+            ContactLaw {
+                normal: NormalModel::WaltonBraun { k1: 375.0, unloading: Unloading::ForceDependent { s: 2.0e3 } },
+                tangential: TangentialModel::None,
+            },
+        ];
+        for law in laws {
+            let (one_sums, one_saved) = three_steps(law, 1);
+            let (table_sums, table_saved) = three_steps(law, 2);
+            assert!(one_saved.len() > 300, "the bed should touch: {} histories", one_saved.len());
+            assert!(one_sums.iter().any(|s| s[0] != 0), "no force for {law:?}");
+            assert_eq!(one_sums, table_sums, "{law:?}");
+            assert_eq!(one_saved, table_saved, "{law:?}");
+        }
+    }
 }

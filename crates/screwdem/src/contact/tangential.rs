@@ -100,7 +100,7 @@ impl TangentialModel {
 
     /// Tangential force on body i (N), after rotating `h.vector` into the tangent plane normal
     /// to `input.normal` keeping its length.
-    #[inline]
+    #[inline(always)]
     pub fn force(&self, h: &mut TangentialHistory, input: &TangentialInput) -> DVec3 {
         match *self {
             TangentialModel::None => DVec3::ZERO,
@@ -155,7 +155,7 @@ impl SpringStiffness {
 /// (1 − (|S| − T*)/(μN − T*))^{1/3} = ((μN − |S|)/(μN − T*))^{1/3} while loading,
 /// ((μN + |S|)/(μN + T*))^{1/3} while unloading, needs only |S| = √|S|²; the division by |p|
 /// runs beside it.
-#[inline]
+#[inline(always)]
 fn walton_spring(kt0: f64, friction: f64, input: &TangentialInput, h: &mut TangentialHistory) -> DVec3 {
     let (normal_force, slip, n) = (input.normal_force, input.slip, input.normal);
     let cap = friction * normal_force;
