@@ -5,8 +5,7 @@
 
 use crate::contact::heat::HeatModel;
 use crate::contact::{
-    ContactForce, ContactHistory, ContactLaw, ContactPoint, LawTable, NormalModel, SpringDamping, SpringStiffness,
-    TangentialModel, Unloading,
+    ContactLaw, ContactPoint, LawTable, NormalModel, SpringDamping, SpringStiffness, TangentialModel, Unloading,
 };
 use crate::domain::{Domain, Images, NearestImage, NoImages};
 use crate::interactions::{
@@ -147,27 +146,20 @@ fn one_particle_law(p: &Particles, laws: &LawTable) -> Option<ContactLaw> {
     rest.iter().all(|&m| m == material).then(|| *laws.law(material, material))
 }
 
-/// How the pair kernel finds and evaluates the contact law of a pair of materials. Besides the
-/// law table, one law for every pair ([`OneLaw`]), and the two that the presets use with their
-/// variant fixed where the kernel is compiled ([`WaltonBraunWalton`], [`LinearHistory`]): that
-/// kernel branches on no variant and keeps the law's constants at hand. Each evaluates
+/// How the pair kernel finds the contact law of a pair of materials. Besides the law table, one
+/// law for every pair ([`OneLaw`]), and the two that the presets use with their variant fixed
+/// where the kernel is compiled ([`WaltonBraunWalton`], [`LinearHistory`]): that kernel
+/// branches on no variant and keeps the law's constants at hand. Every one is evaluated by
 /// [`ContactLaw::evaluate`], so all give the same bits.
 trait PairLaw: Sync {
-    fn evaluate(&self, a: MaterialId, b: MaterialId, c: &ContactPoint, h: &mut ContactHistory, dt: f64)
-    -> ContactForce;
+    /// The law between materials `a` and `b`.
+    fn pair_law(&self, a: MaterialId, b: MaterialId) -> ContactLaw;
 }
 
 impl PairLaw for LawTable {
     #[inline(always)]
-    fn evaluate(
-        &self,
-        a: MaterialId,
-        b: MaterialId,
-        c: &ContactPoint,
-        h: &mut ContactHistory,
-        dt: f64,
-    ) -> ContactForce {
-        self.law(a, b).evaluate(c, h, dt)
+    fn pair_law(&self, a: MaterialId, b: MaterialId) -> ContactLaw {
+        *self.law(a, b)
     }
 }
 
@@ -176,15 +168,8 @@ struct OneLaw(ContactLaw);
 
 impl PairLaw for OneLaw {
     #[inline(always)]
-    fn evaluate(
-        &self,
-        _: MaterialId,
-        _: MaterialId,
-        c: &ContactPoint,
-        h: &mut ContactHistory,
-        dt: f64,
-    ) -> ContactForce {
-        self.0.evaluate(c, h, dt)
+    fn pair_law(&self, _: MaterialId, _: MaterialId) -> ContactLaw {
+        self.0
     }
 }
 
@@ -199,20 +184,12 @@ struct WaltonBraunWalton {
 
 impl PairLaw for WaltonBraunWalton {
     #[inline(always)]
-    fn evaluate(
-        &self,
-        _: MaterialId,
-        _: MaterialId,
-        c: &ContactPoint,
-        h: &mut ContactHistory,
-        dt: f64,
-    ) -> ContactForce {
+    fn pair_law(&self, _: MaterialId, _: MaterialId) -> ContactLaw {
         let Self { k1, k2, kt0, friction } = *self;
         ContactLaw {
             normal: NormalModel::WaltonBraun { k1, unloading: Unloading::Constant { k2 } },
             tangential: TangentialModel::Walton { kt0, friction },
         }
-        .evaluate(c, h, dt)
     }
 }
 
@@ -228,14 +205,7 @@ struct LinearHistory {
 
 impl PairLaw for LinearHistory {
     #[inline(always)]
-    fn evaluate(
-        &self,
-        _: MaterialId,
-        _: MaterialId,
-        c: &ContactPoint,
-        h: &mut ContactHistory,
-        dt: f64,
-    ) -> ContactForce {
+    fn pair_law(&self, _: MaterialId, _: MaterialId) -> ContactLaw {
         let Self { kn, damping, kt, gamma, friction } = *self;
         ContactLaw {
             normal: NormalModel::Linear { kn, damping },
@@ -245,7 +215,6 @@ impl PairLaw for LinearHistory {
                 friction,
             },
         }
-        .evaluate(c, h, dt)
     }
 }
 
@@ -387,7 +356,7 @@ fn evaluate_pair(
         m_eff: reduced_mass(i, &j),
         r_eff: i.radius * j.radius / radius_sum,
     };
-    let f = laws.evaluate(i.material, j.material, &point, pool.get_mut(*contact), dt);
+    let f = laws.pair_law(i.material, j.material).evaluate(&point, pool.get_mut(*contact), dt);
     let n_cross_ft = n.cross(f.tangential);
     let heat = heat.map_or(0.0, |h| {
         let radius = h.pair_radius(i.radius, j.radius, dist);
