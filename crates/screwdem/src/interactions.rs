@@ -359,14 +359,14 @@ impl PairContacts {
         let (first, j, contact) = (&self.first, &self.j, &self.contact);
         let touching_of =
             |i: usize| contact[first[i] as usize..first[i + 1] as usize].iter().filter(|&&c| c != NOT_TOUCHING);
-        let counts: Vec<u32> =
-            (0..n).into_par_iter().with_min_len(1024).map(|i| touching_of(i).count() as u32).collect();
-        let mut offsets = Vec::with_capacity(n + 1);
-        offsets.push(0u32);
-        for c in counts {
-            offsets.push(offsets.last().copied().unwrap_or(0) + c);
-        }
-        let total = offsets.last().copied().unwrap_or(0) as usize;
+        let mut offsets = vec![0u32; n + 1];
+        offsets[1..]
+            .par_iter_mut()
+            .with_min_len(1024)
+            .enumerate()
+            .for_each(|(i, o)| *o = touching_of(i).count() as u32);
+        running_sum(&mut offsets);
+        let total = offsets[n] as usize;
         let (mut partner, mut history) = (vec![0u32; total], vec![ContactHistory::default(); total]);
         // Each block's piece: the entries of its slots, which are contiguous.
         let mut pieces = Vec::with_capacity(self.pools.len());
@@ -512,8 +512,14 @@ fn counting_offsets(offsets: &mut Vec<u32>, n: usize, keys: impl Iterator<Item =
     for k in keys {
         offsets[k as usize + 1] += 1;
     }
-    for s in 0..n {
-        offsets[s + 1] += offsets[s];
+    running_sum(offsets);
+}
+
+/// Turns counts into offsets in place: each entry becomes the sum of itself and all before it
+/// (with the count of item s in entry s + 1 and 0 in entry 0, entry s is where item s starts).
+fn running_sum(offsets: &mut [u32]) {
+    for s in 1..offsets.len() {
+        offsets[s] += offsets[s - 1];
     }
 }
 
