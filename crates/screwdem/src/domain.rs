@@ -59,15 +59,25 @@ impl Domain {
 
     /// Maps a position into the box along the periodic axes.
     #[inline]
-    pub fn wrap(&self, mut p: DVec3) -> DVec3 {
-        if let Some((lo, hi)) = self.bounds {
-            let len = hi - lo;
-            for axis in 0..3 {
-                if self.periodic[axis] {
-                    let shifted = (p[axis] - lo[axis]).rem_euclid(len[axis]);
-                    // rem_euclid may round up to exactly len.
-                    p[axis] = lo[axis] + if shifted >= len[axis] { 0.0 } else { shifted };
-                }
+    pub fn wrap(&self, p: DVec3) -> DVec3 {
+        match self.bounds {
+            Some((lo, hi)) if self.any_periodic() => self.wrap_periodic(p, lo, hi),
+            _ => p,
+        }
+    }
+
+    /// [`Self::wrap`] along the periodic axes of the box `lo`–`hi`. Not inlined: a float
+    /// remainder is one LLVM instruction (`frem`), which the compiler is free to evaluate before
+    /// the branches that guard it, so inlined into the integration pass it computed three
+    /// library remainders per particle and step of a machine with no periodic axis.
+    #[inline(never)]
+    fn wrap_periodic(&self, mut p: DVec3, lo: DVec3, hi: DVec3) -> DVec3 {
+        let len = hi - lo;
+        for axis in 0..3 {
+            if self.periodic[axis] {
+                let shifted = (p[axis] - lo[axis]).rem_euclid(len[axis]);
+                // rem_euclid may round up to exactly len.
+                p[axis] = lo[axis] + if shifted >= len[axis] { 0.0 } else { shifted };
             }
         }
         p
@@ -138,14 +148,63 @@ impl Interior {
     /// finite (a NaN compares false with both bounds).
     #[inline]
     pub fn escaped(&self, p: DVec3) -> bool {
-        !(p.cmpge(self.lo) & p.cmple(self.hi)).all() || !p.is_finite()
+        !(p.cmpge(self.lo) & p.cmple(self.hi) & finite_lanes(p)).all()
     }
+}
+
+/// Which components of `v` are finite, in one vector compare: x − x is 0 for a finite x and
+/// NaN for an infinite or NaN one.
+#[inline(always)]
+#[allow(clippy::eq_op, reason = "x − x is the test: 0 exactly when x is finite")]
+pub fn finite_lanes(v: DVec3) -> glam::BVec3 {
+    (v - v).cmpeq(DVec3::ZERO)
+}
+
+/// True when every component of `v` is finite (`DVec3::is_finite`, without a branch per
+/// component).
+#[inline(always)]
+pub fn all_finite(v: DVec3) -> bool {
+    finite_lanes(v).all()
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{Domain, NearestImage};
+    use super::{Domain, NearestImage, all_finite};
     use glam::DVec3;
+
+    /// The vector tests of finiteness and escape give what the per-component ones give, for
+    /// every combination of finite, huge, tiny, signed-zero, infinite and NaN components, in a
+    /// box bounded along two axes and unbounded (periodic) along the third.
+    #[test]
+    fn vector_finiteness_and_escape_match_the_component_tests() {
+        let values = [0.0, -0.0, 0.5, -2.0, 1e308, -1e308, 5e-324, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+        let domain = Domain {
+            bounds: Some((DVec3::new(-1.0, -1.0, 0.0), DVec3::new(1.0, 1.0, 3.0))),
+            periodic: [false, false, true],
+        };
+        let interior = domain.interior();
+        for &x in &values {
+            for &y in &values {
+                for &z in &values {
+                    let p = DVec3::new(x, y, z);
+                    assert_eq!(all_finite(p), p.is_finite(), "{p}");
+                    let inside = (-1.0..=1.0).contains(&p.x) && (-1.0..=1.0).contains(&p.y) && p.is_finite();
+                    assert_eq!(interior.escaped(p), !inside, "{p}");
+                }
+            }
+        }
+    }
+
+    /// Without a periodic axis a position is its own wrap; along a periodic one it is brought
+    /// into the box.
+    #[test]
+    fn wrap_changes_only_periodic_axes() {
+        let bounds = Some((DVec3::new(-1.0, -1.0, 0.0), DVec3::new(1.0, 1.0, 3.0)));
+        let p = DVec3::new(7.0, -5.0, 10.25);
+        assert_eq!(Domain { bounds, periodic: [false; 3] }.wrap(p), p);
+        assert_eq!(Domain { bounds, periodic: [false, false, true] }.wrap(p), DVec3::new(7.0, -5.0, 1.25));
+        assert_eq!(Domain { bounds, periodic: [true, false, false] }.wrap(p), DVec3::new(-1.0, -5.0, 10.25));
+    }
 
     /// `Images::nearest` gives `Domain::minimum_image`'s vector bit for bit, for every
     /// combination of periodic axes, bounded and unbounded, over separations up to a box length

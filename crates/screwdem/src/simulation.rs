@@ -23,7 +23,7 @@
 
 use crate::contact::LawTable;
 use crate::contact::heat::HeatModel;
-use crate::domain::Domain;
+use crate::domain::{Domain, all_finite};
 use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
 use crate::interactions::{IdOrder, NOT_LISTED, PairContacts, SavedPair, SavedWallContact, WallContacts, WallOutput};
@@ -536,25 +536,25 @@ impl Simulation {
             .enumerate()
             .map(|(chunk, (((velocity, angular_velocity), position), temperature))| {
                 let mut scan = MotionScan::default();
-                let slots = (chunk * CHUNK..).zip(
-                    velocity
-                        .iter_mut()
-                        .zip(angular_velocity.iter_mut())
-                        .zip(position.iter_mut().zip(temperature.iter_mut())),
-                );
-                for (s, ((v, w), (x, temp))) in slots {
+                let slots = chunk * CHUNK..chunk * CHUNK + velocity.len();
+                let state = velocity
+                    .iter_mut()
+                    .zip(angular_velocity.iter_mut())
+                    .zip(position.iter_mut().zip(temperature.iter_mut()));
+                let bodies = mass[slots.clone()].iter().zip(&inertia[slots.clone()]).zip(&frozen[slots.clone()]);
+                for ((s, ((v, w), (x, temp))), ((&mass, &inertia), &frozen)) in slots.zip(state).zip(bodies) {
                     // Used here and gone: the forces are not stored (Self::last_force
                     // recomputes one the same way for the outputs).
-                    let loads = Loads::on(pairs, walls, s, mass[s] * gravity);
-                    let dt_over_mass = dt / mass[s];
+                    let loads = Loads::on(pairs, walls, s, mass * gravity);
+                    let dt_over_mass = dt / mass;
                     if let Some(inv_c) = &inverse_heat_capacity {
                         // m·c_p·dT/dt = Σ q (explicit Euler, every step).
                         *temp += loads.heat * dt_over_mass * inv_c[material[s] as usize];
                     }
-                    if !frozen[s] {
+                    if !frozen {
                         *v += loads.force * dt_over_mass;
                         *x += *v * dt;
-                        *w += loads.torque * (dt / inertia[s]);
+                        *w += loads.torque * (dt / inertia);
                     }
                     if !sinks.is_empty()
                         && let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(*x)))
@@ -563,12 +563,15 @@ impl Simulation {
                     } else if interior.escaped(*x) {
                         scan.flagged.push((s, Removal::Escaped));
                     }
-                    if s < reference.len() {
+                    if let Some(&start) = reference.get(s) {
                         // One test for all nine: a sum with an infinite or NaN term is not finite.
-                        let finite = (*x + *v + *w).is_finite();
-                        let d = if finite { (*x - reference[s]).length_squared() } else { f64::INFINITY };
+                        let d = if all_finite(*x + *v + *w) { (*x - start).length_squared() } else { f64::INFINITY };
                         let class = usize::from(fast.get(s).copied().unwrap_or(false));
-                        scan.max_disp_sq[class] = scan.max_disp_sq[class].max(d);
+                        // Never NaN, so a plain compare is `f64::max`.
+                        let largest = &mut scan.max_disp_sq[class];
+                        if d > *largest {
+                            *largest = d;
+                        }
                     }
                 }
                 scan
