@@ -702,10 +702,14 @@ impl WallContacts {
     /// Sum of wall forces, torques and heat flows on particle slot `s`.
     #[inline]
     pub fn gather(&self, s: usize) -> (DVec3, DVec3, f64) {
-        let range = self.offsets[s] as usize..self.offsets[s + 1] as usize;
-        self.output[range]
-            .iter()
-            .fold((DVec3::ZERO, DVec3::ZERO, 0.0), |(f, t, q), o| (f + o.force, t + o.torque, q + o.heat))
+        Self::sum(&self.output[self.offsets[s] as usize..self.offsets[s + 1] as usize])
+    }
+
+    /// Sum of the forces, torques and heat flows of `entries` (one particle's outputs), in
+    /// order.
+    #[inline]
+    pub fn sum(entries: &[WallOutput]) -> (DVec3, DVec3, f64) {
+        entries.iter().fold((DVec3::ZERO, DVec3::ZERO, 0.0), |(f, t, q), o| (f + o.force, t + o.torque, q + o.heat))
     }
 
     /// Number of touching particle–wall feature contacts.

@@ -26,7 +26,9 @@ use crate::contact::heat::HeatModel;
 use crate::domain::{Domain, all_finite};
 use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
-use crate::interactions::{IdOrder, NOT_LISTED, PairContacts, SavedPair, SavedWallContact, WallContacts, WallOutput};
+use crate::interactions::{
+    IdOrder, NOT_LISTED, PairContacts, PairSum, SavedPair, SavedWallContact, WallContacts, WallOutput,
+};
 use crate::neighbor::{CellGrid, Skins, cell_list::pairs_from_grid};
 use crate::particles::{NewParticle, ParticleId, Particles};
 use crate::region::Region;
@@ -194,9 +196,14 @@ struct Loads {
 impl Loads {
     #[inline(always)]
     fn on(pairs: &PairContacts, walls: &WallContacts, s: usize, weight: DVec3) -> Self {
-        let (fp, tp, qp) = pairs.gather(s);
-        let (fw, tw, qw) = walls.gather(s);
-        Self { force: fp + fw + weight, torque: tp + tw, heat: qp + qw }
+        Self::of(&pairs.sums[s], walls.gather(s), weight)
+    }
+
+    /// The loads of a particle whose pair sum is `pair` and whose wall entries sum to `walls`
+    /// (force, torque, heat flow: [`WallContacts::sum`]).
+    #[inline(always)]
+    fn of(pair: &PairSum, (fw, tw, qw): (DVec3, DVec3, f64), weight: DVec3) -> Self {
+        Self { force: pair.force + fw + weight, torque: pair.torque + tw, heat: pair.heat + qw }
     }
 }
 
@@ -542,10 +549,15 @@ impl Simulation {
                     .zip(angular_velocity.iter_mut())
                     .zip(position.iter_mut().zip(temperature.iter_mut()));
                 let bodies = mass[slots.clone()].iter().zip(&inertia[slots.clone()]).zip(&frozen[slots.clone()]);
-                for ((s, ((v, w), (x, temp))), ((&mass, &inertia), &frozen)) in slots.zip(state).zip(bodies) {
+                // Each slot's pair sum and the bounds of its wall entries.
+                let sums = pairs.sums[slots.clone()].iter().zip(walls.offsets[slots.start..=slots.end].windows(2));
+                for ((s, ((v, w), (x, temp))), (((&mass, &inertia), &frozen), (pair, entries))) in
+                    slots.zip(state).zip(bodies.zip(sums))
+                {
                     // Used here and gone: the forces are not stored (Self::last_force
                     // recomputes one the same way for the outputs).
-                    let loads = Loads::on(pairs, walls, s, mass * gravity);
+                    let wall = WallContacts::sum(&walls.output[entries[0] as usize..entries[1] as usize]);
+                    let loads = Loads::of(pair, wall, mass * gravity);
                     let dt_over_mass = dt / mass;
                     if let Some(inv_c) = &inverse_heat_capacity {
                         // m·c_p·dT/dt = Σ q (explicit Euler, every step).
