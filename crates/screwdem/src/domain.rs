@@ -156,7 +156,7 @@ impl Interior {
 /// NaN for an infinite or NaN one.
 #[inline(always)]
 #[allow(clippy::eq_op, reason = "x − x is the test: 0 exactly when x is finite")]
-pub fn finite_lanes(v: DVec3) -> glam::BVec3 {
+fn finite_lanes(v: DVec3) -> glam::BVec3 {
     (v - v).cmpeq(DVec3::ZERO)
 }
 

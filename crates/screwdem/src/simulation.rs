@@ -569,7 +569,8 @@ impl Simulation {
                         *w += loads.torque * (dt / inertia);
                     }
                     if !sinks.is_empty()
-                        && let Some(k) = sinks.iter().position(|sink| sink.region.contains(domain.wrap(*x)))
+                        && let at = domain.wrap(*x)
+                        && let Some(k) = sinks.iter().position(|sink| sink.region.contains(at))
                     {
                         scan.flagged.push((s, Removal::Sink(k)));
                     } else if interior.escaped(*x) {
