@@ -177,6 +177,18 @@ impl CellGrid {
         }
     }
 
+    /// True when the 27 cells around `cell` are reached without wrapping around any periodic
+    /// axis and none of them is a face cell of one: along each periodic axis of n cells the
+    /// cell's index c satisfies 2 ≤ c ≤ n − 3. A particle binned into a cell that is not a face
+    /// cell lies inside it (only a centre outside the box, or rounded onto its far face, is
+    /// binned by wrapping, into a face cell), so two such particles in neighbouring cells are
+    /// less than 2 cells apart along the axis, below half the box (2.5 cells or more): their
+    /// separation is its own nearest image, bit for bit.
+    fn needs_no_image(&self, cell: usize) -> bool {
+        let coords = [cell % self.dims[0], (cell / self.dims[0]) % self.dims[1], cell / (self.dims[0] * self.dims[1])];
+        (0..3).all(|a| !self.periodic[a] || (coords[a] >= 2 && coords[a] + 3 <= self.dims[a]))
+    }
+
     /// Updates the grid after the particles were permuted by [`CellGrid::order`]: slot k now
     /// holds the particle that was in slot `order[k]`, so the cells list slots in order.
     pub fn follow_permutation(&mut self) {
@@ -249,6 +261,56 @@ pub fn pairs_from_grid(
     }
 }
 
+/// One slow particle's search of its stencil ([`pairs_with_images`]).
+struct SlowSearch<'a> {
+    grid: &'a CellGrid,
+    positions: &'a [DVec3],
+    radii: &'a [f64],
+    skins: &'a Skins<'a>,
+    /// The slots are in cell order (right after a re-sort).
+    in_cell_order: bool,
+    /// The particle's slot, centre, radius plus the slow skin, and cell.
+    i: usize,
+    x_i: DVec3,
+    r_i: f64,
+    cell: usize,
+}
+
+impl SlowSearch<'_> {
+    /// Writes the members of the `stencil` cells into `found` and returns how many of the first
+    /// are the slow partners of higher slot within the cutoff R_i + R_j + skin, in stencil
+    /// order (nearest images by `images`). In cell order the lower-numbered cells are skipped:
+    /// their pairs with particle i are found from the other side.
+    ///
+    /// Every member is tested and written; only a slow partner of higher slot within the
+    /// cutoff advances the count. Without branches on the outcome, which is close to a coin
+    /// toss for j > i when the slots are not in cell order, the test costs less than the
+    /// mispredictions it would take.
+    #[inline(always)]
+    fn scan(&self, stencil: &[usize], images: &impl NearestImage, found: &mut Vec<u32>) -> usize {
+        let Self { grid, positions, radii, skins, in_cell_order, i, x_i, r_i, cell } = *self;
+        let mut count = 0;
+        for &c in stencil {
+            if in_cell_order && c < cell {
+                continue;
+            }
+            let members = &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
+            if found.len() < count + members.len() {
+                found.resize(count + members.len(), 0);
+            }
+            for &j in members {
+                let s = j as usize;
+                // Both slow: (s_i + s_j)/2 is the slow skin itself.
+                let cutoff = r_i + radii[s];
+                let near = images.nearest(x_i - positions[s]).length_squared() < cutoff * cutoff;
+                found[count] = j;
+                count += usize::from(near & (s > i) & !skins.fast_at(s));
+            }
+        }
+        count
+    }
+}
+
 /// [`pairs_from_grid`] with the domain's nearest image.
 fn pairs_with_images(
     grid: &CellGrid,
@@ -278,7 +340,7 @@ fn pairs_with_images(
             let mut stencil = Vec::with_capacity(27);
             let mut wide = Vec::new();
             let mut found = Vec::new();
-            let mut stencil_of = usize::MAX;
+            let (mut stencil_of, mut no_image) = (usize::MAX, false);
             for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
                 let cell = grid.cell_of[i] as usize;
                 if skins.fast_at(i) {
@@ -298,30 +360,15 @@ fn pairs_with_images(
                 if cell != stencil_of {
                     grid.stencil(cell, 1, &mut stencil);
                     stencil_of = cell;
+                    no_image = grid.needs_no_image(cell);
                 }
-                // Every member is tested and written; only a slow partner of higher slot within
-                // the cutoff advances the count. Without branches on the outcome, which is close
-                // to a coin toss for j > i when the slots are not in cell order, the test costs
-                // less than the mispredictions it would take.
                 let (x_i, r_i) = (positions[i], radii[i] + skins.slow);
-                let mut count = 0;
-                for &c in &stencil {
-                    if in_cell_order && c < cell {
-                        continue;
-                    }
-                    let members = &grid.order[grid.cell_start[c] as usize..grid.cell_start[c + 1] as usize];
-                    if found.len() < count + members.len() {
-                        found.resize(count + members.len(), 0);
-                    }
-                    for &j in members {
-                        let s = j as usize;
-                        // Both slow: (s_i + s_j)/2 is the slow skin itself.
-                        let cutoff = r_i + radii[s];
-                        let near = images.nearest(x_i - positions[s]).length_squared() < cutoff * cutoff;
-                        found[count] = j;
-                        count += usize::from(near & (s > i) & !skins.fast_at(s));
-                    }
-                }
+                let search = SlowSearch { grid, positions, radii, skins, in_cell_order, cell, i, x_i, r_i };
+                let count = if no_image {
+                    search.scan(&stencil, &NoImages, &mut found)
+                } else {
+                    search.scan(&stencil, images, &mut found)
+                };
                 let found = &mut found[..count];
                 found.sort_unstable();
                 local.extend(found.iter().map(|&j| (i as u32, j)));
