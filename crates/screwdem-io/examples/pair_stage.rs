@@ -7,7 +7,10 @@
 //! and times `pair_forces` (on one thread unless THREADS says otherwise), every
 //! evaluation from the same histories, the variants taken in turn so that the machine's changes
 //! of speed fall on all of them alike:
-//! - `as saved`: the state as it was checkpointed (slots in the order the run left them);
+//! - `as saved`: the state as it was checkpointed (slots in the order the run left them), each
+//!   slot's touching candidates first, as the rebuild orders them;
+//! - `partner order`: each slot's candidates in the order of their partners' slots instead (as
+//!   before round 30: what the touching-first order saves);
 //! - `no heat`: the same without heat conduction;
 //! - `half skin`: candidates listed with half the scenario's skin;
 //! - `touching only`: only the pairs that touch listed (what the skin's other candidates cost);
@@ -83,6 +86,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut variants = vec![
         Variant::new("as saved", &sim, particles.clone(), &saved, heat, Some(skin)),
+        Variant::new("partner order", &sim, particles.clone(), &saved, heat, Some(skin)).in_partner_order(&sim, &saved),
         Variant::new("no heat", &sim, particles.clone(), &saved, None, Some(skin)),
         Variant::new("half skin", &sim, particles.clone(), &saved, heat, Some(0.5 * skin)),
         Variant::new("touching only", &sim, particles.clone(), &saved, heat, Some(0.0)),
@@ -144,8 +148,22 @@ impl<'a> Variant<'a> {
         };
         let mut start = PairContacts::default();
         start.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), saved);
+        let domain = &sim.settings.domain;
+        start.order_touching_first(|i, j| {
+            let contact = p.radius[i] + p.radius[j];
+            domain.minimum_image(p.position[i] - p.position[j]).length_squared() < contact * contact
+        });
         let laws = sim.laws.clone();
         Self { label, candidates: pairs.len(), particles, start, laws, heat, touching: 0, seconds: Vec::new() }
+    }
+
+    /// The same with each slot's candidates in the order of their partners' slots.
+    fn in_partner_order(mut self, sim: &Simulation, saved: &[SavedPair]) -> Self {
+        let p = &self.particles;
+        let skin = Skins::uniform(sim.settings.skin);
+        let pairs = cell_list_pairs(&p.position, &p.radius, &skin, &sim.settings.domain);
+        self.start.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), saved);
+        self
     }
 
     /// The same with every material pair's law changed by `change`.

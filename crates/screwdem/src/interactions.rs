@@ -92,8 +92,9 @@ fn block_starts(starts: &mut Vec<u32>, n: usize, reach: usize) {
     starts.extend((0..=count).map(|b| (b as u64 * n as u64 / count as u64) as u32));
 }
 
-/// Each block's slots (as body i), with its pairs' piece of the per-pair `contacts` (pairs of
-/// slot s are `first[s]..first[s + 1]`; the blocks start at `block_start`, one entry more).
+/// Each block's slots (as body i), with its pairs' piece of a per-pair slice (`contacts`: the
+/// list's contacts or partners; pairs of slot s are `first[s]..first[s + 1]`; the blocks start
+/// at `block_start`, one entry more).
 pub fn block_pieces<'a>(
     block_start: &'a [u32],
     first: &'a [u32],
@@ -432,6 +433,54 @@ impl PairContacts {
         release_spare(&mut self.contact);
     }
 
+    /// Moves the candidates that `touches` (as body i, body j) ahead of the others in each slot
+    /// with two or more of them, both groups keeping their order; the histories stay where they
+    /// are in the pools.
+    ///
+    /// Whether a candidate touches is the pair kernel's branch from one candidate to the next:
+    /// in a packed bed about half touch, in no order a branch predictor can follow, and each
+    /// misprediction throws away the work begun on the pairs after it. Contacts last many
+    /// steps, so with the pairs that touched when the list was built first, that branch mostly
+    /// changes its outcome once per slot. A slot with a single touching candidate gains nothing
+    /// (it breaks the run of the common outcome once wherever it stands) and keeps its pairs in
+    /// the order of their partners' slots, which a dilute flow's memory traffic prefers
+    /// (docs/performance.md, round 30). The rebuild passes
+    /// the test at the centres the list was built from, which a restored run rebuilds its list
+    /// from too: the order, and so every sum, is the same after a restart.
+    pub fn order_touching_first(&mut self, touches: impl Fn(usize, usize) -> bool + Sync) {
+        let first = &self.first;
+        let blocks: Vec<_> = block_pieces(&self.block_start, first, &mut self.j)
+            .zip(block_pieces(&self.block_start, first, &mut self.contact))
+            .collect();
+        let scratch = || (Vec::new(), Vec::new());
+        blocks.into_par_iter().for_each_init(scratch, |(touch, items), ((slots, j), (_, contact))| {
+            let k0 = first[slots.start] as usize;
+            for i in slots {
+                let pairs = first[i] as usize - k0..first[i + 1] as usize - k0;
+                if pairs.len() < 2 {
+                    continue;
+                }
+                // Which of the slot's candidates touch. A slot with one touching candidate or
+                // none is left as it is (its one touching candidate breaks the run of misses
+                // once wherever it stands), and so is one already in order.
+                touch.clear();
+                touch.extend(pairs.clone().map(|k| touches(i, j[k] as usize)));
+                let touching = touch.iter().filter(|&&t| t).count();
+                if touching < 2 || touch[..touching].iter().all(|&t| t) {
+                    continue;
+                }
+                items.clear();
+                items.extend(pairs.clone().map(|k| (j[k], contact[k])));
+                let (mut ahead, mut behind) = (pairs.start, pairs.start + touching);
+                for (&(partner, c), &t) in items.iter().zip(touch.iter()) {
+                    let at = if t { &mut ahead } else { &mut behind };
+                    (j[*at], contact[*at]) = (partner, c);
+                    *at += 1;
+                }
+            }
+        });
+    }
+
     /// Marks the slots ([`Self::wraps`]) with a candidate whose separation d = x_i − x_j at the
     /// centres `positions` (those the list was built from) comes within `largest_skin` of half
     /// the box along a periodic axis, |d_a| + s ≥ L_a/2. Positions are wrapped into the box only
@@ -763,6 +812,43 @@ mod tests {
             .collect();
         saved.sort_by_key(|s| (s.a, s.b));
         saved
+    }
+
+    /// The candidates that pass the test move ahead of the others in each slot with two or more
+    /// of them, both groups in their order, every candidate with its own history; other slots
+    /// keep their order; the list saves the same histories after as before. Over several
+    /// blocks, with a test that is not the touching one.
+    #[test]
+    fn touching_first_keeps_each_slot_s_pairs_and_histories() {
+        let n = 2000u32;
+        let ids: Vec<ParticleId> = (0..n).map(|s| ParticleId::from(n - 1 - s)).collect();
+        let pairs: Vec<(u32, u32)> =
+            (0..n).flat_map(|s| (s + 1..s + 6).map(move |j| (s, j))).filter(|&(_, j)| j < n).collect();
+        let saved = saved_touching(&ids, &pairs, |x, y| (x * 10_000 + y) as f64);
+        let mut list = PairContacts::default();
+        list.rebuild(&pairs, &ids, &IdOrder::of(&ids), &saved);
+        assert!(list.block_count() > 2, "{} blocks", list.block_count());
+        let slot_pairs = |list: &PairContacts, i: usize| -> Vec<(u32, Option<f64>)> {
+            (list.first[i] as usize..list.first[i + 1] as usize)
+                .map(|k| (list.j[k], list.history_of(k).map(|h| h.max_overlap)))
+                .collect()
+        };
+        let before: Vec<_> = (0..ids.len()).map(|i| slot_pairs(&list, i)).collect();
+        let test = |i: usize, j: usize| (i * 7 + j) % 5 < 3;
+        list.order_touching_first(test);
+        let mut moved = 0;
+        for (i, was) in before.iter().enumerate() {
+            let (mut ahead, behind): (Vec<_>, Vec<_>) = was.iter().partition(|(j, _)| test(i, *j as usize));
+            if ahead.len() < 2 {
+                assert_eq!(&slot_pairs(&list, i), was, "slot {i}, with {} passing", ahead.len());
+                continue;
+            }
+            moved += usize::from(!behind.is_empty() && was[0] != ahead[0]);
+            ahead.extend(behind);
+            assert_eq!(slot_pairs(&list, i), ahead, "slot {i}");
+        }
+        assert!(moved > 100, "only {moved} slots had a pair to move");
+        assert_eq!(list.saved(&ids), saved);
     }
 
     /// Over several blocks, the carried histories land in the pools of their body i's block,
