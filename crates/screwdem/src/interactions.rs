@@ -434,8 +434,8 @@ impl PairContacts {
     }
 
     /// Moves the candidates that `touches` (as body i, body j) ahead of the others in each slot
-    /// with two or more of them, both groups keeping their order; the histories stay where they
-    /// are in the pools.
+    /// with two or more of them (and at most 64 candidates), both groups keeping their order;
+    /// the histories stay where they are in the pools.
     ///
     /// Whether a candidate touches is the pair kernel's branch from one candidate to the next:
     /// in a packed bed about half touch, in no order a branch predictor can follow, and each
@@ -452,28 +452,32 @@ impl PairContacts {
         let blocks: Vec<_> = block_pieces(&self.block_start, first, &mut self.j)
             .zip(block_pieces(&self.block_start, first, &mut self.contact))
             .collect();
-        let scratch = || (Vec::new(), Vec::new());
-        blocks.into_par_iter().for_each_init(scratch, |(touch, items), ((slots, j), (_, contact))| {
+        blocks.into_par_iter().for_each(|((slots, j), (_, contact))| {
             let k0 = first[slots.start] as usize;
             for i in slots {
                 let pairs = first[i] as usize - k0..first[i + 1] as usize - k0;
-                if pairs.len() < 2 {
+                // A slot of more than 64 candidates (a fast particle's wide skin) keeps its
+                // order: its touching candidates are held as the bits of one word.
+                if pairs.len() < 2 || pairs.len() > 64 {
                     continue;
                 }
-                // Which of the slot's candidates touch. A slot with one touching candidate or
-                // none is left as it is (its one touching candidate breaks the run of misses
-                // once wherever it stands), and so is one already in order.
-                touch.clear();
-                touch.extend(pairs.clone().map(|k| touches(i, j[k] as usize)));
-                let touching = touch.iter().filter(|&&t| t).count();
-                if touching < 2 || touch[..touching].iter().all(|&t| t) {
+                let touch = pairs
+                    .clone()
+                    .fold(0u64, |mask, k| mask | u64::from(touches(i, j[k] as usize)) << (k - pairs.start));
+                let touching = touch.count_ones();
+                // A slot with one touching candidate or none is left as it is (its one
+                // touching candidate breaks the run of misses once wherever it stands), and so
+                // is one already in order.
+                if touching < 2 || touch == (1u64 << touching) - 1 {
                     continue;
                 }
-                items.clear();
-                items.extend(pairs.clone().map(|k| (j[k], contact[k])));
-                let (mut ahead, mut behind) = (pairs.start, pairs.start + touching);
-                for (&(partner, c), &t) in items.iter().zip(touch.iter()) {
-                    let at = if t { &mut ahead } else { &mut behind };
+                let mut items = [(0u32, 0u32); 64];
+                for (item, k) in items.iter_mut().zip(pairs.clone()) {
+                    *item = (j[k], contact[k]);
+                }
+                let (mut ahead, mut behind) = (pairs.start, pairs.start + touching as usize);
+                for (n, &(partner, c)) in items[..pairs.len()].iter().enumerate() {
+                    let at = if touch >> n & 1 == 1 { &mut ahead } else { &mut behind };
                     (j[*at], contact[*at]) = (partner, c);
                     *at += 1;
                 }
@@ -815,9 +819,9 @@ mod tests {
     }
 
     /// The candidates that pass the test move ahead of the others in each slot with two or more
-    /// of them, both groups in their order, every candidate with its own history; other slots
-    /// keep their order; the list saves the same histories after as before. Over several
-    /// blocks, with a test that is not the touching one.
+    /// of them, both groups in their order, every candidate with its own history; other slots,
+    /// and one of more than 64 candidates, keep their order; the list saves the same histories
+    /// after as before. Over several blocks, with a test that is not the touching one.
     #[test]
     fn touching_first_keeps_each_slot_s_pairs_and_histories() {
         let n = 2000u32;
@@ -849,6 +853,16 @@ mod tests {
         }
         assert!(moved > 100, "only {moved} slots had a pair to move");
         assert_eq!(list.saved(&ids), saved);
+
+        // A slot of more than 64 candidates keeps its order.
+        let ids: Vec<ParticleId> = (0..200).collect();
+        let wide: Vec<(u32, u32)> = (1..=70).map(|j| (0, j)).collect();
+        let mut list = PairContacts::default();
+        list.rebuild(&wide, &ids, &IdOrder::of(&ids), &[]);
+        assert_eq!(list.first[1], 70, "slot 0 owns all 70");
+        let before = list.j.clone();
+        list.order_touching_first(|_, j| j % 2 == 0);
+        assert_eq!(list.j, before);
     }
 
     /// Over several blocks, the carried histories land in the pools of their body i's block,
