@@ -441,12 +441,12 @@ impl PairContacts {
     /// in a packed bed about half touch, in no order a branch predictor can follow, and each
     /// misprediction throws away the work begun on the pairs after it. Contacts last many
     /// steps, so with the pairs that touched when the list was built first, that branch mostly
-    /// changes its outcome once per slot. A slot with a single touching candidate gains nothing
-    /// (it breaks the run of the common outcome once wherever it stands) and keeps its pairs in
-    /// the order of their partners' slots, which a dilute flow's memory traffic prefers
-    /// (docs/performance.md, round 30). The rebuild passes
-    /// the test at the centres the list was built from, which a restored run rebuilds its list
-    /// from too: the order, and so every sum, is the same after a restart.
+    /// changes its outcome once per slot. A slot with a single touching candidate keeps its
+    /// pairs in the order of their partners' slots: that candidate breaks the run of the common
+    /// outcome once wherever it stands, and moving it too made the dilute chute's pair stage up
+    /// to 6 % slower (docs/performance.md, round 30). The rebuild passes the test at the centres
+    /// the list was built from, which a restored run rebuilds its list from too: the order, and
+    /// so every sum, is the same after a restart.
     pub fn order_touching_first(&mut self, touches: impl Fn(usize, usize) -> bool + Sync) {
         let first = &self.first;
         let blocks: Vec<_> = block_pieces(&self.block_start, first, &mut self.j)
@@ -468,7 +468,7 @@ impl PairContacts {
                 // A slot with one touching candidate or none is left as it is (its one
                 // touching candidate breaks the run of misses once wherever it stands), and so
                 // is one already in order.
-                if touching < 2 || touch == (1u64 << touching) - 1 {
+                if touching < 2 || touch.trailing_ones() == touching {
                     continue;
                 }
                 let mut items = [(0u32, 0u32); 64];

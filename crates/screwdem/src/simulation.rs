@@ -7,7 +7,8 @@
 //!    positions, re-sort particles by cell (every few rebuilds, and after insertions), give
 //!    the few fastest particles a wider skin ([`FAST_SKIN_FACTOR`]), list candidate pairs and
 //!    particle–wall entries, carry histories over (through each particle's slot in the lists
-//!    replaced, or by ids from a checkpoint: [`HistorySource`]).
+//!    replaced, or by ids from a checkpoint: [`HistorySource`]), and list each slot's touching
+//!    candidates first ([`PairContacts::order_touching_first`]).
 //! 2. **pair forces**, block by block in phases, straight into each particle's pair sum
 //!    ([`PairContacts`]), and 3. **wall forces**, each entry into its own output slot;
 //! 4. **integrate**: every particle adds its pair sum and gathers its wall slots in a fixed
