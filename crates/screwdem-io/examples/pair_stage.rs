@@ -26,6 +26,8 @@
 //! `PAIR_STAGE_ONLY="as saved"` under `valgrind --tool=callgrind`, to count one variant's
 //! instructions).
 
+mod stage;
+
 use glam::DVec3;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
@@ -37,23 +39,11 @@ use screwdem::interactions::{IdOrder, PairContacts, SavedPair};
 use screwdem::neighbor::{CellGrid, Skins, cell_list_pairs};
 use screwdem::particles::{MaterialId, Particles};
 use screwdem::simulation::Simulation;
-use screwdem_io::checkpoint;
-use screwdem_io::scenario::Scenario;
-use std::path::PathBuf;
+use stage::{StageRun, stage_run};
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().ok_or("usage: pair_stage RUN_DIR [REPEATS] [THREADS]")?);
-    let repeats: usize = args.next().map(|r| r.parse()).transpose()?.unwrap_or(30);
-    if repeats == 0 {
-        return Err("REPEATS must be at least 1".into());
-    }
-    let threads: usize = args.next().map(|t| t.parse()).transpose()?.unwrap_or(1);
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global()?;
-    let (ckpt, path, _) = checkpoint::load_latest(&dir)?;
-    let scenario = Scenario::parse(&ckpt.scenario_file, &ckpt.scenario_text)?;
-    let sim = scenario.build_empty()?;
+    let StageRun { repeats, checkpoint: ckpt, path, sim } = stage_run("pair_stage")?;
     let particles = ckpt.snapshot.particles.into_owned();
     let saved = ckpt.snapshot.pairs.into_owned();
     println!(

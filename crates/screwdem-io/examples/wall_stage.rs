@@ -12,27 +12,17 @@
 //! Run with `cargo run --release -p screwdem-io --example wall_stage -- RUN_DIR [REPEATS]
 //! [THREADS]`.
 
+mod stage;
+
 use screwdem::forces::wall_forces;
 use screwdem::interactions::{IdOrder, WallContacts};
 use screwdem::walls::WallPose;
-use screwdem_io::checkpoint;
-use screwdem_io::scenario::Scenario;
+use stage::{StageRun, stage_run};
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().ok_or("usage: wall_stage RUN_DIR [REPEATS] [THREADS]")?);
-    let repeats: usize = args.next().map(|r| r.parse()).transpose()?.unwrap_or(30);
-    if repeats == 0 {
-        return Err("REPEATS must be at least 1".into());
-    }
-    let threads: usize = args.next().map(|t| t.parse()).transpose()?.unwrap_or(1);
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build_global()?;
-    let (ckpt, path, _) = checkpoint::load_latest(&dir)?;
-    let scenario = Scenario::parse(&ckpt.scenario_file, &ckpt.scenario_text)?;
-    let mut sim = scenario.build_empty()?;
+    let StageRun { repeats, checkpoint: ckpt, path, mut sim } = stage_run("wall_stage")?;
     sim.time = ckpt.snapshot.time;
     let p = ckpt.snapshot.particles.into_owned();
     let saved = ckpt.snapshot.wall_contacts.into_owned();
