@@ -138,11 +138,7 @@ impl<'a> Variant<'a> {
         };
         let mut start = PairContacts::default();
         start.rebuild(&pairs, &p.id, &IdOrder::of(&p.id), saved);
-        let domain = &sim.settings.domain;
-        start.order_touching_first(|i, j| {
-            let contact = p.radius[i] + p.radius[j];
-            domain.minimum_image(p.position[i] - p.position[j]).length_squared() < contact * contact
-        });
+        start.order_touching_first(&p.position, &p.radius, &sim.settings.domain);
         let laws = sim.laws.clone();
         Self { label, candidates: pairs.len(), particles, start, laws, heat, touching: 0, seconds: Vec::new() }
     }

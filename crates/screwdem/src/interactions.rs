@@ -9,7 +9,7 @@
 //! list, which gives the same lists and histories as going through the ids.
 
 use crate::contact::ContactHistory;
-use crate::domain::Domain;
+use crate::domain::{Domain, NearestImage, NoImages};
 use crate::particles::ParticleId;
 use crate::walls::MAX_FEATURES;
 use glam::DVec3;
@@ -433,9 +433,10 @@ impl PairContacts {
         release_spare(&mut self.contact);
     }
 
-    /// Moves the candidates that `touches` (as body i, body j) ahead of the others in each slot
-    /// with two or more of them (and at most 64 candidates), both groups keeping their order;
-    /// the histories stay where they are in the pools.
+    /// Moves the candidates that touch at the centres `positions` (radii `radii`, nearest images
+    /// in `domain`) ahead of the others in each slot with two or more of them (and at most 64
+    /// candidates), both groups keeping their order; the histories stay where they are in the
+    /// pools.
     ///
     /// Whether a candidate touches is the pair kernel's branch from one candidate to the next:
     /// in a packed bed about half touch, in no order a branch predictor can follow, and each
@@ -447,7 +448,26 @@ impl PairContacts {
     /// to 6 % slower (docs/performance.md, round 30). The rebuild passes the test at the centres
     /// the list was built from, which a restored run rebuilds its list from too: the order, and
     /// so every sum, is the same after a restart.
-    pub fn order_touching_first(&mut self, touches: impl Fn(usize, usize) -> bool + Sync) {
+    pub fn order_touching_first(&mut self, positions: &[DVec3], radii: &[f64], domain: &Domain) {
+        fn touching_at<'a>(
+            positions: &'a [DVec3],
+            radii: &'a [f64],
+            images: &'a impl NearestImage,
+        ) -> impl Fn(usize, usize) -> bool + Sync + 'a {
+            move |i, j| {
+                let contact = radii[i] + radii[j];
+                images.nearest(positions[i] - positions[j]).length_squared() < contact * contact
+            }
+        }
+        if domain.any_periodic() {
+            self.order_first(touching_at(positions, radii, &domain.images()));
+        } else {
+            self.order_first(touching_at(positions, radii, &NoImages));
+        }
+    }
+
+    /// [`Self::order_touching_first`] with the test `touches` (body i, body j).
+    fn order_first(&mut self, touches: impl Fn(usize, usize) -> bool + Sync) {
         let first = &self.first;
         let blocks: Vec<_> = block_pieces(&self.block_start, first, &mut self.j)
             .zip(block_pieces(&self.block_start, first, &mut self.contact))
@@ -465,9 +485,7 @@ impl PairContacts {
                     .clone()
                     .fold(0u64, |mask, k| mask | u64::from(touches(i, j[k] as usize)) << (k - pairs.start));
                 let touching = touch.count_ones();
-                // A slot with one touching candidate or none is left as it is (its one
-                // touching candidate breaks the run of misses once wherever it stands), and so
-                // is one already in order.
+                // Left as it is: a slot with one touching candidate or none, or one in order.
                 if touching < 2 || touch.trailing_ones() == touching {
                     continue;
                 }
@@ -839,7 +857,7 @@ mod tests {
         };
         let before: Vec<_> = (0..ids.len()).map(|i| slot_pairs(&list, i)).collect();
         let test = |i: usize, j: usize| (i * 7 + j) % 5 < 3;
-        list.order_touching_first(test);
+        list.order_first(test);
         let mut moved = 0;
         for (i, was) in before.iter().enumerate() {
             let (mut ahead, behind): (Vec<_>, Vec<_>) = was.iter().partition(|(j, _)| test(i, *j as usize));
@@ -861,7 +879,7 @@ mod tests {
         list.rebuild(&wide, &ids, &IdOrder::of(&ids), &[]);
         assert_eq!(list.first[1], 70, "slot 0 owns all 70");
         let before = list.j.clone();
-        list.order_touching_first(|_, j| j % 2 == 0);
+        list.order_first(|_, j| j % 2 == 0);
         assert_eq!(list.j, before);
     }
 

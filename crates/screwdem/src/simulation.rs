@@ -24,7 +24,7 @@
 
 use crate::contact::LawTable;
 use crate::contact::heat::HeatModel;
-use crate::domain::{Domain, NearestImage, NoImages, all_finite};
+use crate::domain::{Domain, all_finite};
 use crate::feeder::Feeder;
 use crate::forces::{pair_forces, wall_forces};
 use crate::interactions::{
@@ -790,11 +790,7 @@ impl Simulation {
             }
         }
         // Touching first in each slot, as at these centres (a restored run rebuilds from them).
-        if domain.any_periodic() {
-            order_touching_first(&mut self.pairs, positions, &p.radius, &domain.images());
-        } else {
-            order_touching_first(&mut self.pairs, positions, &p.radius, &NoImages);
-        }
+        self.pairs.order_touching_first(positions, &p.radius, &domain);
         self.pairs.mark_wrapping(positions, &domain, skins.fast);
     }
 
@@ -855,13 +851,4 @@ impl Simulation {
         // Which candidate pairs touch is part of the state: exactly those with saved history.
         self.ws.poses = self.wall_poses();
     }
-}
-
-/// Orders each slot's candidates that touch at `positions` (nearest images by `images`) ahead
-/// of its others ([`PairContacts::order_touching_first`]).
-fn order_touching_first(pairs: &mut PairContacts, positions: &[DVec3], radii: &[f64], images: &impl NearestImage) {
-    pairs.order_touching_first(|i, j| {
-        let contact = radii[i] + radii[j];
-        images.nearest(positions[i] - positions[j]).length_squared() < contact * contact
-    });
 }
