@@ -456,21 +456,16 @@ impl Simulation {
         t = self.timers.lap(Stage::Neighbours, t);
 
         let dt = self.settings.dt;
-        pair_forces(&mut self.pairs, &self.particles, &self.laws, &self.settings.domain, dt, self.heat.as_ref());
+        // Heat is conducted at this step when it is one of the model's interval.
+        let heat_step = self.heat.as_ref().is_some_and(|h| h.conducts_at(self.steps));
+        let heat = self.heat.as_ref().filter(|_| heat_step);
+        pair_forces(&mut self.pairs, &self.particles, &self.laws, &self.settings.domain, dt, heat);
         t = self.timers.lap(Stage::PairForces, t);
-        wall_forces(
-            &mut self.wall_contacts,
-            &self.particles,
-            &self.walls,
-            &self.ws.poses,
-            &self.laws,
-            dt,
-            self.heat.as_ref(),
-        );
+        wall_forces(&mut self.wall_contacts, &self.particles, &self.walls, &self.ws.poses, &self.laws, dt, heat);
         self.sum_wall_loads();
         t = self.timers.lap(Stage::WallForces, t);
 
-        let scan = self.gather_and_integrate();
+        let scan = self.gather_and_integrate(heat_step);
         self.ws.loads_evaluated = true;
         t = self.timers.lap(Stage::Integrate, t);
 
@@ -516,8 +511,9 @@ impl Simulation {
     }
 
     /// Gathers every particle's forces, takes its leapfrog step and scans its new state
-    /// ([`MotionScan`]).
-    fn gather_and_integrate(&mut self) -> MotionScan {
+    /// ([`MotionScan`]); at a step that conducted heat (`heat_step`) also advances the
+    /// temperatures over the heat model's interval.
+    fn gather_and_integrate(&mut self, heat_step: bool) -> MotionScan {
         let dt = self.settings.dt;
         let gravity = self.settings.gravity;
         let pairs = &self.pairs;
@@ -527,9 +523,13 @@ impl Simulation {
         let sinks = &self.sinks;
         let reference = &self.ws.reference;
         let fast = &self.ws.fast;
-        // 1/c_p per material, when heat is conducted.
-        let inverse_heat_capacity: Option<Vec<f64>> =
-            self.heat.as_ref().map(|h| h.materials.iter().map(|m| 1.0 / m.heat_capacity).collect());
+        // The interval the heat flows stand for (s), and 1/c_p per material, when heat is
+        // conducted at this step.
+        let conduction: Option<(f64, Vec<f64>)> = self
+            .heat
+            .as_ref()
+            .filter(|_| heat_step)
+            .map(|h| (h.interval_time(dt), h.materials.iter().map(|m| 1.0 / m.heat_capacity).collect()));
         let Particles { mass, inertia, frozen, material, velocity, angular_velocity, position, temperature, .. } =
             &mut self.particles;
         // Pieces of `CHUNK` slots in parallel, each a plain loop (so that the per-particle work
@@ -560,9 +560,9 @@ impl Simulation {
                     let wall = WallContacts::sum(&walls.output[entries[0] as usize..entries[1] as usize]);
                     let loads = Loads::of(pair, wall, mass * gravity);
                     let dt_over_mass = dt / mass;
-                    if let Some(inv_c) = &inverse_heat_capacity {
-                        // m·c_p·dT/dt = Σ q (explicit Euler, every step).
-                        *temp += loads.heat * dt_over_mass * inv_c[material[s] as usize];
+                    if let Some((heat_dt, inv_c)) = &conduction {
+                        // m·c_p·dT/dt = Σ q (explicit Euler over the heat interval).
+                        *temp += loads.heat * (heat_dt / mass) * inv_c[material[s] as usize];
                     }
                     if !frozen {
                         *v += loads.force * dt_over_mass;

@@ -1,11 +1,11 @@
-//! What the stage examples (`pair_stage`, `wall_stage`) share: their command line
+//! What the stage examples (`pair_stage`, `wall_stage`, `heat_interval`) share: their command line
 //! `RUN_DIR [REPEATS] [THREADS]`, the thread pool, and the run's latest checkpoint with the
 //! simulation its scenario builds (empty: the examples take the state from the checkpoint).
 
 use screwdem::simulation::Simulation;
 use screwdem_io::checkpoint::{self, Checkpoint};
 use screwdem_io::scenario::Scenario;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A stage example's inputs.
 pub struct StageRun {
@@ -29,8 +29,15 @@ pub fn stage_run(name: &str) -> Result<StageRun, Box<dyn std::error::Error>> {
     }
     let threads: usize = args.next().map(|t| t.parse()).transpose()?.unwrap_or(1);
     rayon::ThreadPoolBuilder::new().num_threads(threads).build_global()?;
-    let (checkpoint, path, _) = checkpoint::load_latest(&dir)?;
+    let (checkpoint, path, sim) = load(&dir)?;
+    Ok(StageRun { repeats, checkpoint, path, sim })
+}
+
+/// The latest checkpoint of run folder `dir`, its file, and the simulation its scenario builds
+/// (without particles).
+pub fn load(dir: &Path) -> Result<(Checkpoint<'static>, PathBuf, Simulation), Box<dyn std::error::Error>> {
+    let (checkpoint, path, _) = checkpoint::load_latest(dir)?;
     let scenario = Scenario::parse(&checkpoint.scenario_file, &checkpoint.scenario_text)?;
     let sim = scenario.build_empty()?;
-    Ok(StageRun { repeats, checkpoint, path, sim })
+    Ok((checkpoint, path, sim))
 }

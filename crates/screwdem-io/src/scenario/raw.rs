@@ -203,6 +203,9 @@ pub struct RawHeat {
     /// "paper" (a = √(2αR − α²), the paper's eq. 24; default) or "intersection" (the exact
     /// radius of the circle where two spheres meet).
     pub contact_radius: Option<String>,
+    /// Time between heat conduction steps (s), rounded to a whole number of time steps; default
+    /// one time step (heat at every step).
+    pub interval: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -17,6 +17,7 @@ use screwdem::insert::SizeDistribution;
 use screwdem::particles::{MaterialId, Particles, sphere_mass};
 use screwdem::simulation::{Settings, Simulation, Sink};
 use screwdem::walls::{Housing, Plane, Polygon, Revolution, Rotation, Screw, Translation, Wall, WallGeometry};
+use std::num::NonZeroU64;
 
 /// Most particles one group may create.
 pub const MAX_PARTICLES: usize = 100_000_000;
@@ -663,7 +664,9 @@ fn resolve(ctx: &Ctx, raw: RawScenario) -> Result<Scenario, ScenarioError> {
                     _ => thermal.push(Thermal { conductivity: 0.0, heat_capacity: 1.0 }),
                 }
             }
-            Some(HeatModel { contact_radius, materials: thermal })
+            let interval =
+                heat_interval(ctx, &hp.key("interval"), h.interval, dt, &thermal, &groups, &feeders, &densities)?;
+            Some(HeatModel { contact_radius, materials: thermal, interval })
         }
     };
     let probes = match &extruder_info {
@@ -705,4 +708,50 @@ fn missing_law(ctx: &Ctx, materials: &[Material], a: MaterialId, b: MaterialId) 
     ctx.err(&KeyPath::root().key("contact"), format!(
         "no contact law for the material pair {na}–{nb}, which particles can form; add [[contact]] materials = [\"{na}\", \"{nb}\"] with a normal model"
     ))
+}
+
+/// The heat model's interval in time steps: `interval` (s) rounded to a whole number of steps of
+/// `dt`, one step without it. Refused below one step, and above a hundredth of the shortest
+/// thermal time constant a particle can have, τ = m·c_p/(12·H) with twelve contacts of
+/// H = 2·k·a at the overlap α = R/10 (a = √(2αR − α²) = √0.19·R), for the smallest particle of
+/// each material: the explicit update then moves a temperature by at most a hundredth of its
+/// difference to its neighbours' per conducting step.
+#[allow(clippy::too_many_arguments)]
+fn heat_interval(
+    ctx: &Ctx,
+    path: &KeyPath,
+    interval: Option<f64>,
+    dt: f64,
+    thermal: &[Thermal],
+    groups: &[ParticleGroup],
+    feeders: &[Feeder],
+    densities: &[f64],
+) -> Result<NonZeroU64, ScenarioError> {
+    let Some(interval) = interval else { return Ok(NonZeroU64::MIN) };
+    let interval = ctx.positive(path, interval, "s")?;
+    let steps = (interval / dt).round();
+    if steps < 1.0 {
+        return Err(ctx.err(
+            path,
+            format!(
+                "got {interval} s; heat is conducted at most once per time step: use an interval ≥ time.dt = {dt} s"
+            ),
+        ));
+    }
+    let smallest = groups
+        .iter()
+        .map(|g| (g.material, g.sizes.bounds().0))
+        .chain(feeders.iter().map(|f| (f.material, f.sizes.bounds().0)));
+    let shortest_tau = smallest
+        .map(|(m, r)| {
+            let Thermal { conductivity, heat_capacity } = thermal[m as usize];
+            let capacity = sphere_mass(r, densities[m as usize]) * heat_capacity;
+            capacity / (12.0 * 2.0 * conductivity * 0.19f64.sqrt() * r)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let time = steps * dt;
+    if time > 0.01 * shortest_tau {
+        return Err(ctx.err(path, format!("got {interval} s ({steps} steps); the smallest particles' thermal time constant with twelve contacts is about {shortest_tau:.3e} s, and the explicit heat step needs an interval of at most a hundredth of it: use interval ≤ {:.3e} s", 0.01 * shortest_tau)));
+    }
+    Ok(NonZeroU64::new(steps as u64).expect("at least one step"))
 }

@@ -3,8 +3,17 @@
 //! between bodies of conductivity k (for two conductivities, k is their harmonic mean
 //! 2·k₁·k₂/(k₁ + k₂)). A sphere on a wall at fixed temperature uses the sphere's own k.
 //! Each particle's temperature is uniform: m·c_p·dT/dt = Σ q.
+//!
+//! Heat may be conducted every few steps only ([`HeatModel::interval`]): the flows of one such
+//! step stand for the whole interval, T += Σq·(interval·Δt)/(m·c_p). The contacts' motion does
+//! not depend on the temperatures, so the trajectories stay the same bit for bit; the
+//! temperatures differ by the sampling of contacts shorter than the interval (unbiased: a
+//! contact is seen with odds of its duration over the interval, and then counts for the whole
+//! interval) and by O(interval·Δt/τ) in the explicit step, τ = m·c_p/H being hundreds of seconds
+//! for polymer pellets (REFERENCES.md §B).
 
 use serde::{Deserialize, Serialize};
+use std::num::NonZeroU64;
 
 /// How the contact radius a is computed from the overlap α.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -31,9 +40,24 @@ pub struct HeatModel {
     pub contact_radius: ContactRadius,
     /// Thermal properties per material index.
     pub materials: Vec<Thermal>,
+    /// Heat is conducted at the steps whose number is a multiple of this (1: every step), each
+    /// standing for `interval` steps.
+    pub interval: NonZeroU64,
 }
 
 impl HeatModel {
+    /// Whether heat is conducted at step number `step` (a multiple of the interval).
+    #[inline]
+    pub fn conducts_at(&self, step: u64) -> bool {
+        step.is_multiple_of(self.interval.get())
+    }
+
+    /// The time (s) that one conducting step stands for: the interval times the step `dt` (s).
+    #[inline]
+    pub fn interval_time(&self, dt: f64) -> f64 {
+        self.interval.get() as f64 * dt
+    }
+
     /// Conductance H = 2·k·a (W/K) of a pair of materials `a`, `b` touching with radius `radius`.
     #[inline]
     pub fn pair_conductance(&self, a: u16, b: u16, radius: f64) -> f64 {
