@@ -569,9 +569,27 @@ fn unix_now() -> u64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs())
 }
 
+/// Runs `op` on a thread of rayon's pool (the global one unless the caller installed another),
+/// at once when the caller is one. The time step's parallel stages are then split from a thread
+/// of the pool, which works on them itself and finds the other threads still awake between
+/// stages; called from outside, every stage would be handed to the pool while the caller
+/// sleeps, two thread wake-ups per stage (docs/performance.md, round 31: on one thread the
+/// chute port ran 35–65 % faster on the pool's own thread).
+fn on_pool<R: Send>(op: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| op())
+}
+
 /// Runs `scenario` to its duration in a new output folder; `progress` is called after every
-/// output interval.
-pub fn run(scenario: &Scenario, opts: &RunOptions, progress: impl FnMut(&Progress)) -> Result<Summary, RunError> {
+/// output interval. The run takes place on a thread of rayon's pool ([`on_pool`]).
+pub fn run(
+    scenario: &Scenario,
+    opts: &RunOptions,
+    progress: impl FnMut(&Progress) + Send,
+) -> Result<Summary, RunError> {
+    on_pool(|| run_on_pool(scenario, opts, progress))
+}
+
+fn run_on_pool(scenario: &Scenario, opts: &RunOptions, progress: impl FnMut(&Progress)) -> Result<Summary, RunError> {
     let out = &opts.out_dir;
     if out.exists() {
         if !opts.force {
@@ -608,8 +626,18 @@ pub fn run(scenario: &Scenario, opts: &RunOptions, progress: impl FnMut(&Progres
 
 /// Continues the run in `dir` from its newest usable checkpoint, to `duration` (s) if given,
 /// else to the duration it was started with. Notes about skipped corrupt checkpoints go to
-/// `notes`.
+/// `notes`. The run takes place on a thread of rayon's pool ([`on_pool`]).
 pub fn resume(
+    dir: &Path,
+    duration: Option<f64>,
+    opts: &RunOptions,
+    notes: &mut Vec<String>,
+    progress: impl FnMut(&Progress) + Send,
+) -> Result<Summary, RunError> {
+    on_pool(|| resume_on_pool(dir, duration, opts, notes, progress))
+}
+
+fn resume_on_pool(
     dir: &Path,
     duration: Option<f64>,
     opts: &RunOptions,
