@@ -8,8 +8,10 @@
 #
 # Method: the fill (t = 0 .. PAPER_FILL_S, the hopper and throat full, pellets entering the
 # screw) is run once and its output folder, with its final checkpoint, kept under
-# target/bench/paper-fill-<version>-<fill>; it is re-made when missing or refused (a checkpoint
-# from another program version). Each timing copies that folder and runs `screwdem resume` for
+# target/bench/paper-fill-<version>-<preset>-<fill> (<preset>: the start of the preset text's
+# SHA-256, so that a changed preset is filled again: the resumed segment runs the scenario saved
+# in the fill's checkpoint); it is re-made when missing or refused (a checkpoint from another
+# program version). Each timing copies that folder and runs `screwdem resume` for
 # PAPER_SEGMENT_S more seconds; the rate is the resumed segment's own particle-steps over its own
 # wall time (summary.json totals minus the fill's); so are its stage timers.
 # Last line: particle_steps_per_second: X
@@ -22,6 +24,7 @@ target_dir="${CARGO_TARGET_DIR:-target}"
 cargo build --release -q -p screwdem-cli
 bin="$target_dir/release/screwdem"
 version="$("$bin" --version | awk '{print $2}')"
+preset="$("$bin" preset moysey2005-open | sha256sum | cut -c1-12)"
 # No VTK frames: the timing is of the simulation, not of writing ParaView files.
 no_vtk=(--set output.vtk.interval=1000)
 
@@ -58,7 +61,7 @@ if [ "${PAPER_FULL:-0}" = 1 ]; then
   exit 0
 fi
 
-cache="target/bench/paper-fill-$version-$fill"
+cache="target/bench/paper-fill-$version-$preset-$fill"
 make_fill() {
   rm -rf "$cache"
   mkdir -p target/bench
