@@ -18,7 +18,7 @@
 mod stage;
 
 use screwdem::particles::ParticleId;
-use screwdem::simulation::Simulation;
+use screwdem::simulation::{Simulation, StepError};
 use std::collections::HashMap;
 use std::num::NonZeroU64;
 use std::path::PathBuf;
@@ -59,18 +59,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut done = 0;
     let mut particle_steps = 0.0;
-    while done < steps {
-        let turn = (steps - done).min(100);
-        for (_, sim, seconds) in &mut variants {
-            let t = Instant::now();
-            for _ in 0..turn {
-                sim.step()?;
+    // On a thread of the pool, as the run's loop (screwdem_io::run).
+    rayon::scope(|_| -> Result<(), StepError> {
+        while done < steps {
+            let turn = (steps - done).min(100);
+            for (_, sim, seconds) in &mut variants {
+                let t = Instant::now();
+                for _ in 0..turn {
+                    sim.step()?;
+                }
+                *seconds += t.elapsed().as_secs_f64();
             }
-            *seconds += t.elapsed().as_secs_f64();
+            particle_steps += (turn * variants[0].1.particles.len() as u64) as f64;
+            done += turn;
         }
-        particle_steps += (turn * variants[0].1.particles.len() as u64) as f64;
-        done += turn;
-    }
+        Ok(())
+    })?;
 
     let reference = &variants[0].1;
     let rise = |sim: &Simulation| -> Vec<f64> {

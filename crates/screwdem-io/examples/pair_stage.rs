@@ -95,12 +95,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         variants.retain(|v| wanted.contains(&v.label));
     }
-    // Round-robin, so that a change in the machine's speed falls on every variant alike.
-    for _ in 0..repeats {
-        for v in &mut variants {
-            v.time(&sim);
+    // Round-robin, so that a change in the machine's speed falls on every variant alike; on a
+    // thread of the pool, as the run's loop (screwdem_io::run).
+    rayon::scope(|_| {
+        for _ in 0..repeats {
+            for v in &mut variants {
+                v.time(&sim);
+            }
         }
-    }
+    });
     for v in &mut variants {
         v.report();
     }

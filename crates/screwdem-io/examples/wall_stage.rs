@@ -53,24 +53,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut stage = Vec::new();
     let mut geometry: Vec<Vec<f64>> = vec![Vec::new(); sim.walls.len()];
     let mut touching = 0;
-    for _ in 0..repeats {
-        let mut contacts = start.clone();
-        let t = Instant::now();
-        wall_forces(&mut contacts, &p, &sim.walls, &poses, &sim.laws, sim.settings.dt, sim.heat.as_ref());
-        stage.push(t.elapsed().as_secs_f64());
-        touching = contacts.touching_count();
-        for (w, seconds) in geometry.iter_mut().enumerate() {
-            let (wall, pose) = (&sim.walls[w], &poses[w]);
+    // On a thread of the pool, as the run's loop (screwdem_io::run).
+    rayon::scope(|_| {
+        for _ in 0..repeats {
+            let mut contacts = start.clone();
             let t = Instant::now();
-            let mut overlap = 0.0;
-            for &(s, _) in entries.iter().filter(|e| e.1 as usize == w) {
-                let s = s as usize;
-                wall.contacts_at(pose, p.position[s], p.radius[s], 0.0, |c| overlap += c.overlap);
+            wall_forces(&mut contacts, &p, &sim.walls, &poses, &sim.laws, sim.settings.dt, sim.heat.as_ref());
+            stage.push(t.elapsed().as_secs_f64());
+            touching = contacts.touching_count();
+            for (w, seconds) in geometry.iter_mut().enumerate() {
+                let (wall, pose) = (&sim.walls[w], &poses[w]);
+                let t = Instant::now();
+                let mut overlap = 0.0;
+                for &(s, _) in entries.iter().filter(|e| e.1 as usize == w) {
+                    let s = s as usize;
+                    wall.contacts_at(pose, p.position[s], p.radius[s], 0.0, |c| overlap += c.overlap);
+                }
+                black_box(overlap);
+                seconds.push(t.elapsed().as_secs_f64());
             }
-            black_box(overlap);
-            seconds.push(t.elapsed().as_secs_f64());
         }
-    }
+    });
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         (v[v.len() / 2], v[0])

@@ -573,8 +573,8 @@ fn unix_now() -> u64 {
 /// at once when the caller is one. The time step's parallel stages are then split from a thread
 /// of the pool, which works on them itself and finds the other threads still awake between
 /// stages; called from outside, every stage would be handed to the pool while the caller
-/// sleeps, two thread wake-ups per stage (docs/performance.md, round 31: on one thread the
-/// chute port ran 35–65 % faster on the pool's own thread).
+/// sleeps, two thread wake-ups per stage (docs/performance.md, round 31: the chute port on one
+/// thread a median 36 % faster, on two 14 %; results unchanged bit for bit).
 fn on_pool<R: Send>(op: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| op())
 }

@@ -456,7 +456,7 @@ impl Simulation {
         t = self.timers.lap(Stage::Neighbours, t);
 
         let dt = self.settings.dt;
-        // Heat is conducted at this step when it is one of the model's interval.
+        // Heat is conducted at the steps that are multiples of the heat model's interval.
         let heat_step = self.heat.as_ref().is_some_and(|h| h.conducts_at(self.steps));
         let heat = self.heat.as_ref().filter(|_| heat_step);
         pair_forces(&mut self.pairs, &self.particles, &self.laws, &self.settings.domain, dt, heat);
