@@ -6,9 +6,9 @@
 //! STEPS steps, in turns of 100 steps so that the machine's changes of speed fall on all alike.
 //! Heat does not act on the motion, so every variant's positions must stay those of the
 //! reference bit for bit (checked). Printed per interval: the loop's particle-steps per second
-//! and its stages, the mean temperature rise T − T₀ over the pellets present at the end, its
-//! difference from the reference's, and the root-mean-square of the pellets' differences
-//! relative to the rms rise.
+//! and its stages, the mean temperature rise T − T₀ over the pellets present both at the start
+//! and at the end, its difference from the reference's, and the root-mean-square of the pellets'
+//! differences relative to the rms rise.
 //!
 //! Run with `cargo run --release -p screwdem-io --example heat_interval -- RUN_DIR STEPS
 //! [THREADS] [INTERVALS]` (INTERVALS comma-separated, default 1,10,20,50).
@@ -77,9 +77,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     })?;
 
     let reference = &variants[0].1;
+    // Pellets inserted during the segment have no starting temperature here: left out.
     let rise = |sim: &Simulation| -> Vec<f64> {
         let p = &sim.particles;
-        p.id.iter().zip(&p.temperature).map(|(id, t)| t - start.get(id).copied().unwrap_or(*t)).collect()
+        p.id.iter().zip(&p.temperature).filter_map(|(id, t)| start.get(id).map(|t0| t - t0)).collect()
     };
     let reference_rise = rise(reference);
     let n = reference_rise.len().max(1) as f64;

@@ -1,6 +1,7 @@
-//! What the stage examples (`pair_stage`, `wall_stage`, `heat_interval`) share: their command line
+//! What the stage examples (`pair_stage`, `wall_stage`) share: their command line
 //! `RUN_DIR [REPEATS] [THREADS]`, the thread pool, and the run's latest checkpoint with the
 //! simulation its scenario builds (empty: the examples take the state from the checkpoint).
+//! `heat_interval` takes only the loading ([`load`]).
 
 use screwdem::simulation::Simulation;
 use screwdem_io::checkpoint::{self, Checkpoint};
