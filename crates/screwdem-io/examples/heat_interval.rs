@@ -19,6 +19,7 @@ mod stage;
 
 use screwdem::particles::ParticleId;
 use screwdem::simulation::{Simulation, StepError};
+use screwdem_io::run::on_pool;
 use std::collections::HashMap;
 use std::num::NonZeroU64;
 use std::path::PathBuf;
@@ -38,14 +39,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect::<Result<_, _>>()?;
     rayon::ThreadPoolBuilder::new().num_threads(threads).build_global()?;
 
-    let (checkpoint, path, _) = stage::load(&dir)?;
+    let (checkpoint, path, scenario) = stage::load(&dir)?;
     let start: HashMap<ParticleId, f64> = {
         let p = &checkpoint.snapshot.particles;
         p.id.iter().copied().zip(p.temperature.iter().copied()).collect()
     };
     let mut variants: Vec<(NonZeroU64, Simulation, f64)> = Vec::new();
     for &interval in &intervals {
-        let (_, _, mut sim) = stage::load(&dir)?;
+        let mut sim = scenario.build_empty()?;
         sim.restore(checkpoint.snapshot.clone());
         let heat = sim.heat.as_mut().ok_or("the run's scenario conducts no heat ([heat] table)")?;
         heat.interval = interval;
@@ -59,8 +60,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut done = 0;
     let mut particle_steps = 0.0;
-    // On a thread of the pool, as the run's loop (screwdem_io::run).
-    rayon::scope(|_| -> Result<(), StepError> {
+    // On a thread of the pool, as the run's loop ([`on_pool`]).
+    on_pool(|| -> Result<(), StepError> {
         while done < steps {
             let turn = (steps - done).min(100);
             for (_, sim, seconds) in &mut variants {

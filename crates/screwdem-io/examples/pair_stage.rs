@@ -39,6 +39,7 @@ use screwdem::interactions::{IdOrder, PairContacts, SavedPair};
 use screwdem::neighbor::{CellGrid, Skins, cell_list_pairs};
 use screwdem::particles::{MaterialId, Particles};
 use screwdem::simulation::Simulation;
+use screwdem_io::run::on_pool;
 use stage::{StageRun, stage_run};
 use std::time::Instant;
 
@@ -96,8 +97,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         variants.retain(|v| wanted.contains(&v.label));
     }
     // Round-robin, so that a change in the machine's speed falls on every variant alike; on a
-    // thread of the pool, as the run's loop (screwdem_io::run).
-    rayon::scope(|_| {
+    // thread of the pool, as the run's loop ([`on_pool`]).
+    on_pool(|| {
         for _ in 0..repeats {
             for v in &mut variants {
                 v.time(&sim);

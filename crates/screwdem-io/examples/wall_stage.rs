@@ -17,6 +17,7 @@ mod stage;
 use screwdem::forces::wall_forces;
 use screwdem::interactions::{IdOrder, WallContacts};
 use screwdem::walls::WallPose;
+use screwdem_io::run::on_pool;
 use stage::{StageRun, stage_run};
 use std::hint::black_box;
 use std::time::Instant;
@@ -53,8 +54,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut stage = Vec::new();
     let mut geometry: Vec<Vec<f64>> = vec![Vec::new(); sim.walls.len()];
     let mut touching = 0;
-    // On a thread of the pool, as the run's loop (screwdem_io::run).
-    rayon::scope(|_| {
+    // On a thread of the pool, as the run's loop ([`on_pool`]).
+    on_pool(|| {
         for _ in 0..repeats {
             let mut contacts = start.clone();
             let t = Instant::now();

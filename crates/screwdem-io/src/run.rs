@@ -575,7 +575,7 @@ fn unix_now() -> u64 {
 /// stages; called from outside, every stage would be handed to the pool while the caller
 /// sleeps, two thread wake-ups per stage (docs/performance.md, round 31: the chute port on one
 /// thread a median 36 % faster, on two 14 %; results unchanged bit for bit).
-fn on_pool<R: Send>(op: impl FnOnce() -> R + Send) -> R {
+pub fn on_pool<R: Send>(op: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| op())
 }
 

@@ -457,15 +457,17 @@ impl Simulation {
 
         let dt = self.settings.dt;
         // Heat is conducted at the steps that are multiples of the heat model's interval.
-        let heat_step = self.heat.as_ref().is_some_and(|h| h.conducts_at(self.steps));
-        let heat = self.heat.as_ref().filter(|_| heat_step);
+        let heat = self.heat.as_ref().filter(|h| h.conducts_at(self.steps));
+        // The time the step's heat flows stand for (s), and 1/c_p per material.
+        let conduction: Option<(f64, Vec<f64>)> =
+            heat.map(|h| (h.interval_time(dt), h.materials.iter().map(|m| 1.0 / m.heat_capacity).collect()));
         pair_forces(&mut self.pairs, &self.particles, &self.laws, &self.settings.domain, dt, heat);
         t = self.timers.lap(Stage::PairForces, t);
         wall_forces(&mut self.wall_contacts, &self.particles, &self.walls, &self.ws.poses, &self.laws, dt, heat);
         self.sum_wall_loads();
         t = self.timers.lap(Stage::WallForces, t);
 
-        let scan = self.gather_and_integrate(heat_step);
+        let scan = self.gather_and_integrate(conduction);
         self.ws.loads_evaluated = true;
         t = self.timers.lap(Stage::Integrate, t);
 
@@ -511,9 +513,9 @@ impl Simulation {
     }
 
     /// Gathers every particle's forces, takes its leapfrog step and scans its new state
-    /// ([`MotionScan`]); at a step that conducted heat (`heat_step`) also advances the
-    /// temperatures over the heat model's interval.
-    fn gather_and_integrate(&mut self, heat_step: bool) -> MotionScan {
+    /// ([`MotionScan`]); at a step that conducted heat (`conduction`: the time its flows stand
+    /// for, s, and 1/c_p per material) also advances the temperatures over that time.
+    fn gather_and_integrate(&mut self, conduction: Option<(f64, Vec<f64>)>) -> MotionScan {
         let dt = self.settings.dt;
         let gravity = self.settings.gravity;
         let pairs = &self.pairs;
@@ -523,13 +525,6 @@ impl Simulation {
         let sinks = &self.sinks;
         let reference = &self.ws.reference;
         let fast = &self.ws.fast;
-        // The interval the heat flows stand for (s), and 1/c_p per material, when heat is
-        // conducted at this step.
-        let conduction: Option<(f64, Vec<f64>)> = self
-            .heat
-            .as_ref()
-            .filter(|_| heat_step)
-            .map(|h| (h.interval_time(dt), h.materials.iter().map(|m| 1.0 / m.heat_capacity).collect()));
         let Particles { mass, inertia, frozen, material, velocity, angular_velocity, position, temperature, .. } =
             &mut self.particles;
         // Pieces of `CHUNK` slots in parallel, each a plain loop (so that the per-particle work

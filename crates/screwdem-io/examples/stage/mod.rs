@@ -30,15 +30,14 @@ pub fn stage_run(name: &str) -> Result<StageRun, Box<dyn std::error::Error>> {
     }
     let threads: usize = args.next().map(|t| t.parse()).transpose()?.unwrap_or(1);
     rayon::ThreadPoolBuilder::new().num_threads(threads).build_global()?;
-    let (checkpoint, path, sim) = load(&dir)?;
+    let (checkpoint, path, scenario) = load(&dir)?;
+    let sim = scenario.build_empty()?;
     Ok(StageRun { repeats, checkpoint, path, sim })
 }
 
-/// The latest checkpoint of run folder `dir`, its file, and the simulation its scenario builds
-/// (without particles).
-pub fn load(dir: &Path) -> Result<(Checkpoint<'static>, PathBuf, Simulation), Box<dyn std::error::Error>> {
+/// The latest checkpoint of run folder `dir`, its file, and the scenario saved in it.
+pub fn load(dir: &Path) -> Result<(Checkpoint<'static>, PathBuf, Scenario), Box<dyn std::error::Error>> {
     let (checkpoint, path, _) = checkpoint::load_latest(dir)?;
     let scenario = Scenario::parse(&checkpoint.scenario_file, &checkpoint.scenario_text)?;
-    let sim = scenario.build_empty()?;
-    Ok((checkpoint, path, sim))
+    Ok((checkpoint, path, scenario))
 }
