@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # screwdem side by side with LAMMPS and LIGGGHTS (Debian packages) on the same machine.
 #
-# Usage: bench/peers.sh            (about 10-15 minutes on 2 cores)
+# Usage: bench/peers.sh            (about 15-20 minutes on 2 cores)
 #   PEERS_CHUTE_STEPS=2000   steps of each chute segment (dt = 1e-4)
 #   PEERS_SCREW_STEPS=3000   steps of each periodic-screw segment (dt = 4.7e-5)
+#   PEERS_ROUNDS=3           alternations of peer and ours per comparison
 #   CHUTE_DATA=PATH          the LAMMPS chute data file (default ../shared/bench/data.chute)
 #
 # Installs lammps, liggghts and openmpi-bin with apt-get when missing. Then, alternately, each
@@ -12,13 +13,19 @@
 #   chute-2core   the same on 2 MPI ranks                              vs  screwdem --threads 2
 #   screw-2core   LIGGGHTS periodic screw (bench/screw/in.screw.liggghts), 2 ranks vs --threads 2
 # Peer rates are atoms x steps / "Loop time"; ours are summary.json's particle_steps_per_second
-# (both: the time-step loop only, no start-up). The chute's kinetic energy series of both codes
-# are printed side by side and compared. Last lines: ratio NAME: X (ours / peer).
+# (both: the time-step loop only, no start-up). Each comparison runs PEERS_ROUNDS rounds, each
+# round the peer then ours right after it, and its ratio is the median of the rounds' ratios:
+# this machine's speed moves by 20 % and more from minute to minute, so one pair of runs can
+# land on either side of a change. The chute's kinetic energy series of both codes (first
+# round, one core) are printed side by side and compared. Last lines: ratio NAME: X (ours /
+# peer, the median over the rounds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$(pwd)"
 chute_steps="${PEERS_CHUTE_STEPS:-2000}"
 screw_steps="${PEERS_SCREW_STEPS:-3000}"
+rounds="${PEERS_ROUNDS:-3}"
+[[ "$rounds" =~ ^[1-9][0-9]*$ ]] || { echo "PEERS_ROUNDS must be a whole number of rounds, 1 or more, not '$rounds'" >&2; exit 2; }
 chute_data="${CHUTE_DATA:-$root/../shared/bench/data.chute}"
 chute_data="$(cd "$(dirname "$chute_data")" && pwd)/$(basename "$chute_data")"
 target_dir="${CARGO_TARGET_DIR:-target}"
@@ -67,21 +74,29 @@ ours_chute() { # THREADS DIR
     { cat "$work/ours.err"; exit 1; }
 }
 declare -A ratio
+# The median of the numbers given (one per argument), printed with three decimals.
+median() {
+  python3 -c 'import statistics, sys; print(f"{statistics.median(map(float, sys.argv[1:])):.3f}")' "$@"
+}
 for n in 1 2; do
   echo
-  echo "== chute, $n core(s): 32,000 spheres, $chute_steps steps =="
-  lammps_chute "$n" "$work/lammps-$n.log"
-  lr=$(peer_rate "$work/lammps-$n.log")
-  echo "LAMMPS   $n rank(s):   $(printf '%.3e' "$lr") particle-steps/s"
-  ours_chute "$n" "$work/ours-chute-$n"
-  our=$(our_rate "$work/ours-chute-$n")
-  echo "screwdem $n thread(s): $(printf '%.3e' "$our") particle-steps/s"
-  ratio[chute-${n}core]=$(python3 -c "print(f'{$our / $lr:.3f}')")
+  echo "== chute, $n core(s): 32,000 spheres, $chute_steps steps, $rounds round(s) =="
+  round_ratios=()
+  for r in $(seq "$rounds"); do
+    lammps_chute "$n" "$work/lammps-$n-$r.log"
+    lr=$(peer_rate "$work/lammps-$n-$r.log")
+    ours_chute "$n" "$work/ours-chute-$n-$r"
+    our=$(our_rate "$work/ours-chute-$n-$r")
+    round_ratios+=("$(python3 -c "print($our / $lr)")")
+    printf 'round %d: LAMMPS %d rank(s) %.3e, screwdem %d thread(s) %.3e particle-steps/s, ratio %.3f\n' \
+      "$r" "$n" "$lr" "$n" "$our" "${round_ratios[-1]}"
+  done
+  ratio[chute-${n}core]=$(median "${round_ratios[@]}")
 done
 
 echo
 echo "== chute kinetic energy (translational, sum of m v^2/2), 1-core runs =="
-python3 - "$work/lammps-1.log" "$work/ours-chute-1/stats.csv" <<'EOF'
+python3 - "$work/lammps-1-1.log" "$work/ours-chute-1-1/stats.csv" <<'EOF'
 import csv, sys
 lmp = {}
 lines = open(sys.argv[1], errors="replace").read().splitlines()
@@ -125,17 +140,21 @@ python3 bench/screw/to_liggghts.py data "$work/screw-0/vtk/particles_00000.vtp" 
 "$bin" geometry "$scenario" --wall screw --stl "$work/screw-full.stl" --max-edge 0.01 --max-angle 6 >/dev/null
 triangles=$(python3 bench/screw/to_liggghts.py stl "$work/screw-full.stl" "$work/screw.stl" --zmax "$zmax")
 pellets=$(grep -m1 ' atoms' "$work/screw.data" | awk '{print $1}')
-echo "== periodic screw, 2 cores: $pellets pellets, 10 leads, 60 rpm, $screw_steps steps (LIGGGHTS mesh: $triangles triangles) =="
-(cd "$work" && mpirun -np 2 liggghts -in "$root/bench/screw/in.screw.liggghts" -var data "$work/screw.data" \
-  -var stl "$work/screw.stl" -var steps "$screw_steps" -var every 1000 -log none -screen "$work/liggghts.log" >/dev/null)
-lr=$(peer_rate "$work/liggghts.log")
-echo "LIGGGHTS 2 ranks:   $(printf '%.3e' "$lr") particle-steps/s"
-"$bin" run "$scenario" --out "$work/screw-ours" --threads 2 --quiet --force \
-  --set time.duration="$(python3 -c "print($screw_steps * 4.7e-5)")" >/dev/null 2>"$work/ours.err" ||
-  { cat "$work/ours.err"; exit 1; }
-our=$(our_rate "$work/screw-ours")
-echo "screwdem 2 threads: $(printf '%.3e' "$our") particle-steps/s"
-ratio[screw-2core]=$(python3 -c "print(f'{$our / $lr:.3f}')")
+echo "== periodic screw, 2 cores: $pellets pellets, 10 leads, 60 rpm, $screw_steps steps, $rounds round(s) (LIGGGHTS mesh: $triangles triangles) =="
+round_ratios=()
+for r in $(seq "$rounds"); do
+  (cd "$work" && mpirun -np 2 liggghts -in "$root/bench/screw/in.screw.liggghts" -var data "$work/screw.data" \
+    -var stl "$work/screw.stl" -var steps "$screw_steps" -var every 1000 -log none -screen "$work/liggghts-$r.log" >/dev/null)
+  lr=$(peer_rate "$work/liggghts-$r.log")
+  "$bin" run "$scenario" --out "$work/screw-ours-$r" --threads 2 --quiet --force \
+    --set time.duration="$(python3 -c "print($screw_steps * 4.7e-5)")" >/dev/null 2>"$work/ours.err" ||
+    { cat "$work/ours.err"; exit 1; }
+  our=$(our_rate "$work/screw-ours-$r")
+  round_ratios+=("$(python3 -c "print($our / $lr)")")
+  printf 'round %d: LIGGGHTS 2 ranks %.3e, screwdem 2 threads %.3e particle-steps/s, ratio %.3f\n' \
+    "$r" "$lr" "$our" "${round_ratios[-1]}"
+done
+ratio[screw-2core]=$(median "${round_ratios[@]}")
 
 echo
 echo "load at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
