@@ -10,6 +10,7 @@ mod conservation;
 mod escape;
 mod extruder;
 mod figures;
+mod fingerprint;
 mod guide;
 mod heat;
 mod hertz;
