@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # screwdem side by side with LAMMPS and LIGGGHTS (Debian packages) on the same machine.
 #
-# Usage: bench/peers.sh            (about 15-20 minutes on 2 cores)
+# Usage: bench/peers.sh            (about 15 minutes on 2 cores)
 #   PEERS_CHUTE_STEPS=2000   steps of each chute segment (dt = 1e-4)
 #   PEERS_SCREW_STEPS=3000   steps of each periodic-screw segment (dt = 4.7e-5)
 #   PEERS_ROUNDS=3           alternations of peer and ours per comparison

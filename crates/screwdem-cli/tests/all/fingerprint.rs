@@ -31,10 +31,10 @@ fn fingerprint(p: &screwdem::particles::Particles) -> u64 {
     hash
 }
 
-/// 1,000 pellets (radii 1.4–1.6 mm) in a jittered lattice of pitch 3.2 mm, standing on the floor
-/// y = 0 of a box periodic in x and z, with random velocities and spins, after `steps` steps of
-/// 10 µs on `threads` threads with `law`: the fingerprint of the final state.
-fn settled_bed(law: ContactLaw, steps: usize, threads: usize) -> u64 {
+/// The fingerprint of 1,000 pellets (radii 1.4–1.6 mm) in a jittered lattice of pitch 3.2 mm,
+/// standing on the floor y = 0 of a box periodic in x and z, with random velocities and spins,
+/// after `steps` steps of 10 µs on `threads` threads with `law`.
+fn bed_fingerprint(law: ContactLaw, steps: usize, threads: usize) -> u64 {
     let mut rng = SplitMix64(32);
     let pitch = 3.2e-3;
     let side = 10;
@@ -71,7 +71,7 @@ fn the_paper_kernel_gives_the_baseline_bits() {
     let law = walton_law(375.0, 0.5, 0.29);
     let expected = 0x7c16_7722_6e82_653f;
     for threads in [1, 2] {
-        let got = settled_bed(law, 3000, threads);
+        let got = bed_fingerprint(law, 3000, threads);
         assert_eq!(got, expected, "{threads} thread(s): fingerprint {got:#018x}, baseline {expected:#018x}");
     }
 }
@@ -91,7 +91,7 @@ fn the_linear_kernel_gives_the_baseline_bits() {
     };
     let expected = 0xab29_7ca1_3001_ce57;
     for threads in [1, 2] {
-        let got = settled_bed(law, 3000, threads);
+        let got = bed_fingerprint(law, 3000, threads);
         assert_eq!(got, expected, "{threads} thread(s): fingerprint {got:#018x}, baseline {expected:#018x}");
     }
 }
