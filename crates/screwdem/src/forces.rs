@@ -34,16 +34,48 @@ struct Body {
 
 impl Body {
     #[inline(always)]
-    fn of(p: &Particles, s: usize) -> Self {
+    fn of(c: &Columns, s: usize) -> Self {
         Self {
             slot: s,
-            position: p.position[s],
-            velocity: p.velocity[s],
-            angular_velocity: p.angular_velocity[s],
-            radius: p.radius[s],
-            mass: p.mass[s],
-            material: p.material[s],
-            frozen: p.frozen[s],
+            position: c.position[s],
+            velocity: c.velocity[s],
+            angular_velocity: c.angular_velocity[s],
+            radius: c.radius[s],
+            mass: c.mass[s],
+            material: c.material[s],
+            frozen: c.frozen[s],
+        }
+    }
+}
+
+/// The particle arrays the pair kernel reads, each cut to the particle count where a block's
+/// evaluation starts ([`Columns::of`]): in the block's code every one has that one length, so a
+/// slot's bounds test on one array stands for all of them, instead of one test per array.
+#[derive(Clone, Copy)]
+struct Columns<'a> {
+    position: &'a [DVec3],
+    velocity: &'a [DVec3],
+    angular_velocity: &'a [DVec3],
+    radius: &'a [f64],
+    mass: &'a [f64],
+    material: &'a [MaterialId],
+    frozen: &'a [bool],
+    temperature: &'a [f64],
+}
+
+impl<'a> Columns<'a> {
+    #[inline(always)]
+    fn of(p: &'a Particles) -> Self {
+        let n = p.len();
+        Self {
+            position: &p.position[..n],
+            velocity: &p.velocity[..n],
+            angular_velocity: &p.angular_velocity[..n],
+            radius: &p.radius[..n],
+            mass: &p.mass[..n],
+            material: &p.material[..n],
+            frozen: &p.frozen[..n],
+            temperature: &p.temperature[..n],
         }
     }
 }
@@ -271,26 +303,36 @@ struct Shared<'a> {
 /// periodic axes, takes the separation as it is, which is then its nearest image bit for bit.
 fn evaluate_block(mut job: BlockJob, shared: &Shared, laws: &impl PairLaw, images: Option<&Images>, wraps: &[bool]) {
     let end = job.start + job.sums.len();
+    let columns = Columns::of(shared.p);
     for a in job.start..end {
         match images {
-            Some(images) if wraps.get(a).copied().unwrap_or(true) => evaluate_slot(a, &mut job, shared, laws, images),
-            _ => evaluate_slot(a, &mut job, shared, laws, &NoImages),
+            Some(images) if wraps.get(a).copied().unwrap_or(true) => {
+                evaluate_slot(a, &mut job, &columns, shared, laws, images)
+            }
+            _ => evaluate_slot(a, &mut job, &columns, shared, laws, &NoImages),
         }
     }
 }
 
 /// The pairs of slot `a` as body i, in pair order: both bodies' shares into the block's sums.
-fn evaluate_slot(a: usize, job: &mut BlockJob, shared: &Shared, laws: &impl PairLaw, images: &impl NearestImage) {
-    let Shared { p, j, first, dt, heat } = *shared;
+fn evaluate_slot(
+    a: usize,
+    job: &mut BlockJob,
+    c: &Columns,
+    shared: &Shared,
+    laws: &impl PairLaw,
+    images: &impl NearestImage,
+) {
+    let Shared { j, first, dt, heat, .. } = *shared;
     let BlockJob { start, pool, contacts, sums, next } = job;
     let (start, end) = (*start, *start + sums.len());
     let k0 = first[start] as usize;
-    let body_i = Body::of(p, a);
+    let body_i = Body::of(c, a);
     let mut own = PairSum::default();
     let pairs = first[a] as usize..first[a + 1] as usize;
     for (local, &b) in (pairs.start - k0..).zip(&j[pairs]) {
         let b = b as usize;
-        let Some((o, torque_i)) = evaluate_pair(&body_i, p, b, laws, images, dt, heat, pool, &mut contacts[local])
+        let Some((o, torque_i)) = evaluate_pair(&body_i, c, b, laws, images, dt, heat, pool, &mut contacts[local])
         else {
             continue;
         };
@@ -319,7 +361,7 @@ fn evaluate_slot(a: usize, job: &mut BlockJob, shared: &Shared, laws: &impl Pair
 #[allow(clippy::too_many_arguments)]
 fn evaluate_pair(
     i: &Body,
-    p: &Particles,
+    c: &Columns,
     b: usize,
     laws: &impl PairLaw,
     images: &impl NearestImage,
@@ -328,8 +370,8 @@ fn evaluate_pair(
     pool: &mut ContactPool,
     contact: &mut u32,
 ) -> Option<(PairShare, DVec3)> {
-    let d = images.nearest(i.position - p.position[b]);
-    let radius_sum = i.radius + p.radius[b];
+    let d = images.nearest(i.position - c.position[b]);
+    let radius_sum = i.radius + c.radius[b];
     let dist_sq = d.length_squared();
     if dist_sq >= radius_sum * radius_sum {
         if *contact != NOT_TOUCHING {
@@ -341,7 +383,7 @@ fn evaluate_pair(
     if *contact == NOT_TOUCHING {
         *contact = pool.open();
     }
-    let j = Body::of(p, b);
+    let j = Body::of(c, b);
     let dist = dist_sq.sqrt();
     let n = d * (1.0 / dist);
     let overlap = radius_sum - dist;
@@ -360,7 +402,7 @@ fn evaluate_pair(
     let n_cross_ft = n.cross(f.tangential);
     let heat = heat.map_or(0.0, |h| {
         let radius = h.pair_radius(i.radius, j.radius, dist);
-        h.pair_conductance(i.material, j.material, radius) * (p.temperature[b] - p.temperature[i.slot])
+        h.pair_conductance(i.material, j.material, radius) * (c.temperature[b] - c.temperature[i.slot])
     });
     Some((PairShare { force: f.total(n), minus_torque_j: lever_j * n_cross_ft, heat }, -lever_i * n_cross_ft))
 }
